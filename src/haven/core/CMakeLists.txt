@@ -1,0 +1,2 @@
+haven_add_module(core LIBS fmt::fmt ${GeographicLib_LIBRARIES})
+target_include_directories(haven_core SYSTEM PUBLIC ${GeographicLib_INCLUDE_DIRS})
