@@ -1,0 +1,1 @@
+haven_add_module(diagnosis DEPENDS fml core LIBS fmt::fmt)

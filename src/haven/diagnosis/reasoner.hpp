@@ -1,0 +1,131 @@
+#pragma once
+// The Diagnostic Reasoner over a compiled FML model (shared/design/diagnosis.md, items 1–7).
+//
+// Two ways in:
+//   * diagnose(model, input, limits): a pure function, values in, Diagnosis out.
+//   * Reasoner: the on-board state (results, latches, running procedures, mode) kept between
+//     cycles, with an incremental update when one test result changes. Its label sets after
+//     any sequence of updates equal those of a full recomputation from the same state.
+//
+// Cost (F faults, W = ⌈F/64⌉ words, T tests, T_f failed tests):
+//   full labels + single-fault candidates: O(T·W); one-test update: O(|cover(t)| + T_f·W);
+//   ambiguity groups: O(T·w_s + S·log S) with w_s the words that hold a suspect, S suspects;
+//   minimal diagnoses: bounded by DiagnosisLimits::node_budget.
+// No I/O, no clock, no exceptions: time arrives as a parameter.
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "haven/core/bitset.hpp"
+#include "haven/core/error.hpp"
+#include "haven/diagnosis/diagnosis.hpp"
+#include "haven/fml/compiled_model.hpp"
+
+namespace haven::diagnosis {
+
+struct DiagnosisInput {
+  std::size_t mode = 0;
+  std::vector<Observation> observations;        // per test; missing tail entries are UNKNOWN
+  std::vector<ProcedureRef> active_procedures;  // procedures running now
+  double t_s = 0;
+};
+
+// The closed-form label sets of diagnosis.md, as bitsets over faults.
+struct LabelSets {
+  core::Bitset good, bad, suspect, unknown;
+  core::Bitset single_fault;                    // SF = (∩ cover(t), t failed) \ GOOD
+  std::vector<std::size_t> inconsistent_tests;  // failed tests with C_t = ∅, ascending
+  friend bool operator==(const LabelSets&, const LabelSets&) = default;
+};
+
+// Checks that the model's matrices fit its tests and faults, that `mode` exists and that the
+// procedure references are valid: usage error otherwise.
+core::Result<void> check_input(const fml::CompiledModel& model, const DiagnosisInput& input);
+
+// The effective result of every test: UNKNOWN when the test is not observable in `mode` or is
+// an active test that no running procedure enables. (Latching is state: see Reasoner.)
+std::vector<TestResult> effective_results(const fml::CompiledModel& model, std::size_t mode,
+                                          std::span<const Observation> observations,
+                                          std::span<const ProcedureRef> active_procedures);
+
+// Labels, single-fault candidates and inconsistent tests from effective results in one matrix.
+LabelSets compute_labels(const fml::ModeMatrix& matrix, std::size_t fault_count,
+                         std::span<const TestResult> effective);
+
+// The SUSPECT faults partitioned by their row restricted to the tests with a known result,
+// each group with the procedures that split it, ranked.
+std::vector<AmbiguityGroup> ambiguity_groups(const fml::CompiledModel& model, std::size_t mode,
+                                             const LabelSets& labels,
+                                             std::span<const TestResult> effective);
+
+struct DiagnosesResult {
+  std::vector<MinimalDiagnosis> diagnoses;  // best first
+  EnumerationStatus status = EnumerationStatus::complete;
+  std::size_t nodes = 0;
+};
+
+// The minimal hitting sets of the residual conflicts C_t (non-empty ones), enumerated by
+// cardinality up to limits.max_cardinality, at most limits.max_diagnoses, within
+// limits.node_budget search nodes. `priors` per fault (nullopt → kDefaultPrior).
+DiagnosesResult minimal_diagnoses(const fml::ModeMatrix& matrix, const LabelSets& labels,
+                                  std::span<const TestResult> effective,
+                                  std::span<const double> priors, const DiagnosisLimits& limits);
+// The conflicts given directly (each a bitset over the same faults); empty ones are ignored.
+DiagnosesResult minimal_hitting_sets(std::span<const core::Bitset> conflicts,
+                                     std::span<const double> priors, const DiagnosisLimits& limits);
+
+// Per fault: its prior, or kDefaultPrior, clamped into (0, 1).
+std::vector<double> fault_priors(const fml::CompiledModel& model);
+
+// Component roll-up over the faults of each component's subtree: BAD if any is BAD, else
+// SUSPECT if any is SUSPECT, else GOOD if there is at least one and all are GOOD, else UNKNOWN.
+std::vector<Label> component_labels(const fml::CompiledModel& model,
+                                    std::span<const FaultHealth> faults);
+
+// Everything: labels, flags, components, groups, diagnoses, inconsistent tests.
+// Precondition: check_input(model, input) succeeded.
+Diagnosis diagnose(const fml::CompiledModel& model, const DiagnosisInput& input,
+                   const DiagnosisLimits& limits = {});
+
+// The on-board reasoner: keeps the results between cycles and updates the labels
+// incrementally. Holds a reference to the model, which must outlive it (models are immutable
+// after compilation). Indices passed in must be valid (asserted).
+class Reasoner {
+ public:
+  explicit Reasoner(const fml::CompiledModel& model, std::size_t mode = 0);
+
+  // A mode switch changes the D-matrix: full recomputation.
+  void set_mode(std::size_t mode);
+  // One test's new raw result. A latching test that FAILs stays FAIL until clear_latch().
+  void set_result(std::size_t test, Observation observation);
+  void clear_latch(std::size_t test);
+  // The procedures running now; their active tests count only while they run.
+  void set_active_procedures(std::vector<ProcedureRef> procedures);
+
+  std::size_t mode() const { return mode_; }
+  const LabelSets& labels() const { return labels_; }
+  const std::vector<TestResult>& effective_results() const { return effective_; }
+  bool latched(std::size_t test) const { return latched_[test]; }
+
+  // The full Diagnosis of the current state (groups and diagnoses computed now).
+  Diagnosis diagnose(double t_s, const DiagnosisLimits& limits = {}) const;
+
+ private:
+  TestResult effective_of(std::size_t test) const;
+  void apply(std::size_t test, TestResult now);  // moves one test's effective result
+  void recompute_all();
+  void recompute_failed();  // everything that depends on the failed tests and GOOD
+
+  const fml::CompiledModel* model_;
+  std::size_t mode_;
+  std::vector<Observation> raw_;
+  std::vector<bool> latched_;
+  std::vector<bool> enabled_;  // per test: some running procedure enables it
+  std::vector<ProcedureRef> active_;
+  std::vector<TestResult> effective_;
+  std::vector<std::uint32_t> pass_count_;  // per fault: passed tests covering it
+  std::vector<std::size_t> failed_;        // failed tests, ascending
+  LabelSets labels_;
+};
+
+}  // namespace haven::diagnosis
