@@ -1,0 +1,1 @@
+haven_add_module(runtime DEPENDS core)
