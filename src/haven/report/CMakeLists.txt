@@ -1,0 +1,1 @@
+haven_add_module(report DEPENDS core LIBS fmt::fmt)
