@@ -64,11 +64,11 @@ double Multirotor::airspeed_mps(const Wind& wind) const {
                     state_.velocity.north_m - wind.north_mps);
 }
 
-double horizontal_distance_m(const Vec3& a, const Vec3& b) {
+double horizontal_distance_m(const core::Enu& a, const core::Enu& b) {
   return std::hypot(b.east_m - a.east_m, b.north_m - a.north_m);
 }
 
-VelocityCommand velocity_toward(const Vec3& from, const Vec3& target, double speed_mps,
+VelocityCommand velocity_toward(const core::Enu& from, const core::Enu& target, double speed_mps,
                                 double climb_mps, const VehicleLimits& limits) {
   VelocityCommand c;
   const double de = target.east_m - from.east_m, dn = target.north_m - from.north_m;

@@ -6,13 +6,9 @@
 // to the limits in force, which a motor loss lowers.
 #include <cmath>
 
-namespace haven::sim {
+#include "haven/core/geodesy.hpp"
 
-struct Vec3 {
-  double east_m = 0;
-  double north_m = 0;
-  double up_m = 0;
-};
+namespace haven::sim {
 
 struct VehicleLimits {
   double max_speed_mps = 15;  // horizontal ground speed
@@ -24,8 +20,8 @@ struct VehicleLimits {
 
 struct VehicleState {
   double t_s = 0;
-  Vec3 position;  // m, ENU from home; up_m = height above home
-  Vec3 velocity;  // m/s, ENU
+  core::Enu position;  // m, ENU from home; up_m = height above home
+  core::Enu velocity;  // m/s, ENU
   bool landed = false;
   bool parachute_deployed = false;
 };
@@ -68,9 +64,9 @@ class Multirotor {
 
 // The velocity that flies from `from` straight toward `target` at `speed_mps`, slowing down so
 // that it can stop at the target within the acceleration limit (no overshoot).
-VelocityCommand velocity_toward(const Vec3& from, const Vec3& target, double speed_mps,
+VelocityCommand velocity_toward(const core::Enu& from, const core::Enu& target, double speed_mps,
                                 double climb_mps, const VehicleLimits& limits);
 
-double horizontal_distance_m(const Vec3& a, const Vec3& b);
+double horizontal_distance_m(const core::Enu& a, const core::Enu& b);
 
 }  // namespace haven::sim

@@ -46,7 +46,7 @@ TEST(Multirotor, MotorLossLowersTheClimbLimit) {
 TEST(Guidance, ArrivesWithoutOvershootAndStops) {
   VehicleLimits limits;
   Multirotor v(limits, hovering_at(4));
-  const Vec3 target{100, -50, 8};
+  const core::Enu target{100, -50, 8};
   double closest = 1e9;
   for (int i = 0; i < 2000; ++i) {
     v.step(velocity_toward(v.state().position, target, 5, 1, limits), 0.1, 0);
