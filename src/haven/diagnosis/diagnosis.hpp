@@ -121,8 +121,8 @@ struct DiagnosisLimits {
 inline constexpr double kDefaultPrior = 0.01;
 
 struct Diagnosis {
-  std::size_t mode = 0;  // index into model.modes
-  double t_s = 0;        // the time the diagnosis was asked for
+  std::size_t mode = 0;                         // index into model.modes
+  double t_s = 0;                               // the time the diagnosis was asked for
   std::vector<ProcedureRef> active_procedures;  // sorted
 
   // Per test: the result the reasoner used — UNKNOWN for a test not observable in this mode

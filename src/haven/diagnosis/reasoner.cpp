@@ -1,0 +1,731 @@
+#include "haven/diagnosis/reasoner.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cassert>
+#include <cmath>
+#include <numeric>
+
+#include <fmt/format.h>
+
+namespace haven::diagnosis {
+
+namespace {
+
+using core::Bitset;
+
+Bitset all_faults(std::size_t fault_count) {
+  Bitset all(fault_count);
+  all.set_all();
+  return all;
+}
+
+std::vector<bool> enabled_tests(const fml::CompiledModel& model,
+                                std::span<const ProcedureRef> active) {
+  std::vector<bool> enabled(model.tests.size(), false);
+  for (const ProcedureRef& ref : active) {
+    const fml::Procedure& procedure = model.refinements[ref.refinement].procedures[ref.procedure];
+    for (std::size_t t : procedure.enables) enabled[t] = true;
+  }
+  return enabled;
+}
+
+TestResult effective_result(const fml::CompiledModel& model, const fml::ModeMatrix& matrix,
+                            const std::vector<bool>& enabled, std::size_t test, TestResult raw) {
+  if (!matrix.observable[test]) return TestResult::unknown;
+  if (model.tests[test].active && !enabled[test]) return TestResult::unknown;
+  return raw;
+}
+
+// BAD, SUSPECT, UNKNOWN, SF and the inconsistent tests from GOOD and the failed tests.
+void derive_from_failed(const fml::ModeMatrix& matrix, std::span<const std::size_t> failed,
+                        LabelSets& labels) {
+  const std::size_t fault_count = labels.good.size();
+  labels.bad = Bitset(fault_count);
+  labels.suspect = Bitset(fault_count);
+  labels.single_fault = Bitset(fault_count);
+  labels.inconsistent_tests.clear();
+  Bitset residual(fault_count);
+  const std::size_t words = labels.good.word_count();
+  const Bitset::Word* good = labels.good.words();
+  Bitset::Word* bad = labels.bad.words();
+  Bitset::Word* conflict_union = labels.suspect.words();
+  Bitset::Word* sf = labels.single_fault.words();
+  if (!failed.empty()) labels.single_fault.set_all();
+  for (std::size_t t : failed) {
+    const Bitset::Word* cover = matrix.cover[t].words();
+    std::size_t count = 0;
+    std::size_t last_word = 0;
+    for (std::size_t w = 0; w < words; ++w) {
+      const Bitset::Word c = cover[w] & ~good[w];
+      sf[w] &= cover[w];
+      if (c) {
+        count += static_cast<std::size_t>(std::popcount(c));
+        last_word = w;
+        conflict_union[w] |= c;
+      }
+    }
+    if (count == 0) labels.inconsistent_tests.push_back(t);
+    if (count == 1) bad[last_word] |= cover[last_word] & ~good[last_word];
+  }
+  labels.single_fault.subtract(labels.good);
+  labels.suspect.subtract(labels.bad);
+  labels.unknown = all_faults(fault_count);
+  labels.unknown.subtract(labels.good);
+  labels.unknown.subtract(labels.bad);
+  labels.unknown.subtract(labels.suspect);
+}
+
+double entropy_bits(std::span<const double> weights) {
+  double total = 0;
+  for (double w : weights) total += w;
+  if (total <= 0) return 0;
+  double h = 0;
+  for (double w : weights)
+    if (w > 0) h -= (w / total) * std::log2(w / total);
+  return h;
+}
+
+double log_odds(double p) { return std::log(p / (1 - p)); }
+
+// The group members' weights for the entropy: their priors (uniform if all are zero).
+std::vector<double> group_weights(std::span<const std::size_t> faults,
+                                  std::span<const double> priors) {
+  std::vector<double> weights;
+  weights.reserve(faults.size());
+  double total = 0;
+  for (std::size_t f : faults) {
+    weights.push_back(priors[f]);
+    total += priors[f];
+  }
+  if (total <= 0) std::fill(weights.begin(), weights.end(), 1.0);
+  return weights;
+}
+
+std::size_t predicted_mode_of(const fml::Procedure& procedure, std::size_t mode) {
+  const auto& modes = procedure.conditions.modes;
+  if (modes.empty() || std::find(modes.begin(), modes.end(), mode) != modes.end()) return mode;
+  return modes.front();
+}
+
+std::vector<RankedProcedure> rank_procedures(const fml::CompiledModel& model, std::size_t mode,
+                                             std::span<const std::size_t> group,
+                                             std::span<const double> weights, double group_h) {
+  std::vector<RankedProcedure> ranked;
+  if (group.size() < 2) return ranked;
+  for (std::size_t r = 0; r < model.refinements.size(); ++r) {
+    const auto& procedures = model.refinements[r].procedures;
+    for (std::size_t p = 0; p < procedures.size(); ++p) {
+      const fml::Procedure& procedure = procedures[p];
+      const std::size_t pm = predicted_mode_of(procedure, mode);
+      const fml::ModeMatrix& matrix = model.matrices[pm];
+      // The predicted outcome for member i: the bits of its row on the procedure's tests.
+      std::vector<std::pair<std::vector<bool>, std::size_t>> rows;
+      rows.reserve(group.size());
+      for (std::size_t i = 0; i < group.size(); ++i) {
+        std::vector<bool> outcome;
+        for (std::size_t t : procedure.enables)
+          if (matrix.observable[t]) outcome.push_back(matrix.cover[t].test(group[i]));
+        rows.emplace_back(std::move(outcome), i);
+      }
+      std::sort(rows.begin(), rows.end());
+      std::vector<std::vector<std::size_t>> outcomes;
+      double expected_h = 0;
+      double total_w = 0;
+      for (double w : weights) total_w += w;
+      for (std::size_t a = 0; a < rows.size();) {
+        std::size_t b = a;
+        std::vector<std::size_t> members;
+        std::vector<double> member_w;
+        double mass = 0;
+        while (b < rows.size() && rows[b].first == rows[a].first) {
+          members.push_back(group[rows[b].second]);
+          member_w.push_back(weights[rows[b].second]);
+          mass += weights[rows[b].second];
+          ++b;
+        }
+        expected_h += (mass / total_w) * entropy_bits(member_w);
+        std::sort(members.begin(), members.end());
+        outcomes.push_back(std::move(members));
+        a = b;
+      }
+      if (outcomes.size() < 2) continue;  // cannot split: not offered
+      std::sort(outcomes.begin(), outcomes.end());
+      RankedProcedure rp;
+      rp.procedure = {r, p};
+      rp.information_gain_bits = std::max(0.0, group_h - expected_h);
+      rp.cost = procedure.cost;
+      rp.score = rp.information_gain_bits / (procedure.cost > 0 ? procedure.cost : 1.0);
+      rp.predicted_mode = pm;
+      rp.outcomes = std::move(outcomes);
+      ranked.push_back(std::move(rp));
+    }
+  }
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const RankedProcedure& a, const RankedProcedure& b) {
+                     if (a.score != b.score) return a.score > b.score;
+                     return a.procedure < b.procedure;
+                   });
+  return ranked;
+}
+
+// ---- minimal hitting sets -------------------------------------------------------------------
+
+// Depth-first enumeration of the minimal hitting sets of exactly `level` elements over small
+// compressed conflicts. Each set is generated once: branching on the elements e_1..e_k of an
+// unhit conflict, branch i takes e_i and forbids e_1..e_{i-1}. A branch is cut as soon as a
+// chosen element loses its last private conflict (adding elements can never give it back).
+class HittingSetSearch {
+ public:
+  HittingSetSearch(std::vector<Bitset> conflicts, std::size_t elements, std::size_t node_budget,
+                   std::size_t want)
+      : conflicts_(std::move(conflicts)),
+        elements_(elements),
+        budget_(node_budget),
+        want_(want),
+        forbidden_(elements) {}
+
+  // Returns false when the budget ran out or `want` sets were found.
+  bool run_level(std::size_t level) {
+    level_ = level;
+    current_.clear();
+    forbidden_.clear();
+    return visit();
+  }
+  std::size_t nodes() const { return nodes_; }
+  const std::vector<std::vector<std::size_t>>& found() const { return found_; }
+  // Pairwise-disjoint conflicts, greedily: a lower bound on any hitting set's size.
+  std::size_t disjoint_lower_bound(const std::vector<std::size_t>& unhit) const {
+    Bitset used(elements_);
+    std::size_t n = 0;
+    for (std::size_t c : unhit)
+      if (!conflicts_[c].intersects(used)) {
+        used |= conflicts_[c];
+        ++n;
+      }
+    return n;
+  }
+  std::vector<std::size_t> all_conflicts() const {
+    std::vector<std::size_t> v(conflicts_.size());
+    std::iota(v.begin(), v.end(), 0);
+    return v;
+  }
+
+ private:
+  bool visit() {
+    if (nodes_ >= budget_) return false;
+    ++nodes_;
+    std::vector<std::size_t> unhit;
+    for (std::size_t c = 0; c < conflicts_.size(); ++c) {
+      bool hit = false;
+      for (std::size_t e : current_)
+        if (conflicts_[c].test(e)) {
+          hit = true;
+          break;
+        }
+      if (!hit) unhit.push_back(c);
+    }
+    if (unhit.empty()) {
+      if (current_.size() == level_) {
+        std::vector<std::size_t> set = current_;
+        std::sort(set.begin(), set.end());
+        found_.push_back(std::move(set));
+        if (found_.size() >= want_) return false;
+      }
+      return true;  // smaller sets were found at an earlier level; supersets are not minimal
+    }
+    const std::size_t room = level_ - current_.size();
+    if (room == 0 || disjoint_lower_bound(unhit) > room) return true;
+    // Branch on the unhit conflict with the fewest allowed elements.
+    std::size_t best = unhit.front();
+    std::size_t best_allowed = elements_ + 1;
+    for (std::size_t c : unhit) {
+      const std::size_t allowed = (conflicts_[c] - forbidden_).count();
+      if (allowed < best_allowed) {
+        best_allowed = allowed;
+        best = c;
+      }
+    }
+    if (best_allowed == 0) return true;
+    // Most frequent element (among unhit conflicts) first; ties by index.
+    std::vector<std::pair<std::size_t, std::size_t>> order;  // (-frequency, element)
+    (conflicts_[best] - forbidden_).for_each([&](std::size_t e) {
+      std::size_t freq = 0;
+      for (std::size_t c : unhit) freq += conflicts_[c].test(e) ? 1 : 0;
+      order.emplace_back(elements_ - freq, e);
+    });
+    std::sort(order.begin(), order.end());
+    std::vector<std::size_t> newly_forbidden;
+    bool go_on = true;
+    for (const auto& [neg_freq, e] : order) {
+      (void)neg_freq;
+      current_.push_back(e);
+      if (every_chosen_has_private_conflict()) go_on = visit();
+      current_.pop_back();
+      if (!go_on) break;
+      forbidden_.set(e);
+      newly_forbidden.push_back(e);
+    }
+    for (std::size_t e : newly_forbidden) forbidden_.reset(e);
+    return go_on;
+  }
+
+  bool every_chosen_has_private_conflict() const {
+    for (std::size_t e : current_) {
+      bool has_private = false;
+      for (const Bitset& c : conflicts_) {
+        if (!c.test(e)) continue;
+        bool others = false;
+        for (std::size_t o : current_)
+          if (o != e && c.test(o)) {
+            others = true;
+            break;
+          }
+        if (!others) {
+          has_private = true;
+          break;
+        }
+      }
+      if (!has_private) return false;
+    }
+    return true;
+  }
+
+  std::vector<Bitset> conflicts_;
+  std::size_t elements_;
+  std::size_t budget_;
+  std::size_t want_;
+  std::size_t level_ = 0;
+  std::size_t nodes_ = 0;
+  Bitset forbidden_;
+  std::vector<std::size_t> current_;
+  std::vector<std::vector<std::size_t>> found_;
+};
+
+void rank_diagnoses(std::vector<MinimalDiagnosis>& diagnoses) {
+  std::sort(diagnoses.begin(), diagnoses.end(),
+            [](const MinimalDiagnosis& a, const MinimalDiagnosis& b) {
+              if (a.log_prior_odds != b.log_prior_odds) return a.log_prior_odds > b.log_prior_odds;
+              if (a.faults.size() != b.faults.size()) return a.faults.size() < b.faults.size();
+              return a.faults < b.faults;
+            });
+  if (diagnoses.empty()) return;
+  const double top = diagnoses.front().log_prior_odds;
+  double total = 0;
+  for (const auto& d : diagnoses) total += std::exp(d.log_prior_odds - top);
+  for (auto& d : diagnoses) d.probability = std::exp(d.log_prior_odds - top) / total;
+}
+
+Diagnosis assemble(const fml::CompiledModel& model, std::size_t mode,
+                   std::vector<TestResult> effective, const LabelSets& labels,
+                   std::vector<ProcedureRef> active, double t_s, const DiagnosisLimits& limits) {
+  Diagnosis d;
+  d.mode = mode;
+  d.t_s = t_s;
+  std::sort(active.begin(), active.end());
+  active.erase(std::unique(active.begin(), active.end()), active.end());
+  d.active_procedures = std::move(active);
+  const std::vector<double> priors = fault_priors(model);
+  const fml::ModeMatrix& matrix = model.matrices[mode];
+  DiagnosesResult md = minimal_diagnoses(matrix, labels, effective, priors, limits);
+  d.faults.resize(model.faults.size());
+  for (std::size_t f = 0; f < model.faults.size(); ++f) {
+    FaultHealth& h = d.faults[f];
+    h.label = labels.bad.test(f)       ? Label::bad
+              : labels.suspect.test(f) ? Label::suspect
+              : labels.good.test(f)    ? Label::good
+                                       : Label::unknown;
+    h.single_fault_candidate = labels.single_fault.test(f);
+  }
+  for (const auto& diag : md.diagnoses)
+    for (std::size_t f : diag.faults) d.faults[f].in_minimal_diagnosis = true;
+  if (md.status == EnumerationStatus::complete)
+    for (auto& h : d.faults) h.redundant = h.label == Label::suspect && !h.in_minimal_diagnosis;
+  d.components = component_labels(model, d.faults);
+  d.groups = ambiguity_groups(model, mode, labels, effective);
+  d.diagnoses = std::move(md.diagnoses);
+  d.diagnoses_status = md.status;
+  d.limits = limits;
+  d.diagnosis_nodes = md.nodes;
+  d.inconsistent_tests = labels.inconsistent_tests;
+  d.effective_results = std::move(effective);
+  return d;
+}
+
+}  // namespace
+
+core::Result<void> check_input(const fml::CompiledModel& model, const DiagnosisInput& input) {
+  const std::size_t tests = model.tests.size();
+  const std::size_t faults = model.faults.size();
+  if (model.matrices.size() != model.modes.size())
+    return core::fail(core::ErrorKind::invalid,
+                      fmt::format("the model has {} modes but {} D-matrices", model.modes.size(),
+                                  model.matrices.size()));
+  for (const fml::ModeMatrix& m : model.matrices) {
+    if (m.cover.size() != tests || m.observable.size() != tests)
+      return core::fail(core::ErrorKind::invalid,
+                        fmt::format("the D-matrix of mode '{}' has {} rows for {} tests", m.mode,
+                                    m.cover.size(), tests));
+    for (const Bitset& row : m.cover)
+      if (row.size() != faults)
+        return core::fail(core::ErrorKind::invalid,
+                          fmt::format("a D-matrix row of mode '{}' has {} columns for {} faults",
+                                      m.mode, row.size(), faults));
+  }
+  for (const fml::Refinement& r : model.refinements)
+    for (const fml::Procedure& p : r.procedures) {
+      for (std::size_t t : p.enables)
+        if (t >= tests)
+          return core::fail(core::ErrorKind::invalid,
+                            fmt::format("procedure '{}' enables test #{} of {}", p.id, t, tests));
+      for (std::size_t m : p.conditions.modes)
+        if (m >= model.modes.size())
+          return core::fail(
+              core::ErrorKind::invalid,
+              fmt::format("procedure '{}' requires mode #{} of {}", p.id, m, model.modes.size()));
+    }
+  for (const fml::FaultInfo& f : model.faults)
+    if (f.component != fml::kNone && f.component >= model.components.size())
+      return core::fail(core::ErrorKind::invalid,
+                        fmt::format("fault '{}' names component #{}", f.id, f.component));
+  if (input.mode >= model.modes.size())
+    return core::fail(core::ErrorKind::usage, fmt::format("mode #{} does not exist ({} modes)",
+                                                          input.mode, model.modes.size()));
+  if (input.observations.size() > tests)
+    return core::fail(core::ErrorKind::usage,
+                      fmt::format("{} results for {} tests", input.observations.size(), tests));
+  for (const ProcedureRef& ref : input.active_procedures)
+    if (ref.refinement >= model.refinements.size() ||
+        ref.procedure >= model.refinements[ref.refinement].procedures.size())
+      return core::fail(core::ErrorKind::usage, "an active procedure does not exist in the model");
+  return {};
+}
+
+std::vector<TestResult> effective_results(const fml::CompiledModel& model, std::size_t mode,
+                                          std::span<const Observation> observations,
+                                          std::span<const ProcedureRef> active_procedures) {
+  const std::vector<bool> enabled = enabled_tests(model, active_procedures);
+  const fml::ModeMatrix& matrix = model.matrices[mode];
+  std::vector<TestResult> out(model.tests.size(), TestResult::unknown);
+  for (std::size_t t = 0; t < out.size(); ++t) {
+    const TestResult raw = t < observations.size() ? observations[t].result : TestResult::unknown;
+    out[t] = effective_result(model, matrix, enabled, t, raw);
+  }
+  return out;
+}
+
+LabelSets compute_labels(const fml::ModeMatrix& matrix, std::size_t fault_count,
+                         std::span<const TestResult> effective) {
+  LabelSets labels;
+  labels.good = Bitset(fault_count);
+  std::vector<std::size_t> failed;
+  for (std::size_t t = 0; t < effective.size(); ++t) {
+    if (effective[t] == TestResult::pass) labels.good |= matrix.cover[t];
+    if (effective[t] == TestResult::fail) failed.push_back(t);
+  }
+  derive_from_failed(matrix, failed, labels);
+  return labels;
+}
+
+std::vector<AmbiguityGroup> ambiguity_groups(const fml::CompiledModel& model, std::size_t mode,
+                                             const LabelSets& labels,
+                                             std::span<const TestResult> effective) {
+  std::vector<AmbiguityGroup> groups;
+  const Bitset& suspect = labels.suspect;
+  const std::size_t suspects = suspect.count();
+  if (suspects == 0) return groups;
+  const fml::ModeMatrix& matrix = model.matrices[mode];
+  // Only the words that hold a suspect matter; rank(f) = prefix[w] + popcount below f.
+  std::vector<std::size_t> words;
+  std::vector<std::size_t> prefix;
+  std::size_t running = 0;
+  for (std::size_t w = 0; w < suspect.word_count(); ++w)
+    if (suspect.words()[w]) {
+      words.push_back(w);
+      prefix.push_back(running);
+      running += static_cast<std::size_t>(std::popcount(suspect.words()[w]));
+    }
+  std::vector<std::size_t> known;
+  for (std::size_t t = 0; t < effective.size(); ++t)
+    if (effective[t] != TestResult::unknown) known.push_back(t);
+  const std::size_t sig_words = (known.size() + 63) / 64;
+  std::vector<std::uint64_t> sig(suspects * sig_words, 0);
+  for (std::size_t k = 0; k < known.size(); ++k) {
+    const Bitset::Word* cover = matrix.cover[known[k]].words();
+    for (std::size_t i = 0; i < words.size(); ++i) {
+      const Bitset::Word s = suspect.words()[words[i]];
+      Bitset::Word hit = cover[words[i]] & s;
+      while (hit) {
+        const Bitset::Word low = hit & (~hit + 1);
+        const std::size_t rank = prefix[i] + static_cast<std::size_t>(std::popcount(s & (low - 1)));
+        sig[rank * sig_words + k / 64] |= std::uint64_t{1} << (k % 64);
+        hit &= hit - 1;
+      }
+    }
+  }
+  std::vector<std::size_t> fault_of;
+  fault_of.reserve(suspects);
+  suspect.for_each([&](std::size_t f) { fault_of.push_back(f); });
+  std::vector<std::size_t> order(suspects);
+  std::iota(order.begin(), order.end(), 0);
+  auto sig_less = [&](std::size_t a, std::size_t b) {
+    for (std::size_t w = 0; w < sig_words; ++w)
+      if (sig[a * sig_words + w] != sig[b * sig_words + w])
+        return sig[a * sig_words + w] < sig[b * sig_words + w];
+    return a < b;
+  };
+  auto sig_equal = [&](std::size_t a, std::size_t b) {
+    for (std::size_t w = 0; w < sig_words; ++w)
+      if (sig[a * sig_words + w] != sig[b * sig_words + w]) return false;
+    return true;
+  };
+  std::sort(order.begin(), order.end(), sig_less);
+  for (std::size_t a = 0; a < order.size();) {
+    std::size_t b = a;
+    AmbiguityGroup g;
+    while (b < order.size() && sig_equal(order[a], order[b]))
+      g.faults.push_back(fault_of[order[b++]]);
+    groups.push_back(std::move(g));
+    a = b;
+  }
+  std::sort(groups.begin(), groups.end(), [](const AmbiguityGroup& x, const AmbiguityGroup& y) {
+    return x.faults.front() < y.faults.front();
+  });
+  const std::vector<double> priors = fault_priors(model);
+  for (AmbiguityGroup& g : groups) {
+    const std::vector<double> weights = group_weights(g.faults, priors);
+    g.entropy_bits = entropy_bits(weights);
+    g.procedures = rank_procedures(model, mode, g.faults, weights, g.entropy_bits);
+  }
+  return groups;
+}
+
+DiagnosesResult minimal_hitting_sets(std::span<const Bitset> conflicts,
+                                     std::span<const double> priors,
+                                     const DiagnosisLimits& limits) {
+  DiagnosesResult result;
+  // Compress to the support (the faults some conflict holds): the search then works on a few
+  // words whatever the model's size.
+  std::vector<std::size_t> support;
+  {
+    Bitset all;
+    for (const Bitset& c : conflicts) {
+      if (all.size() != c.size()) all = Bitset(c.size());
+      all |= c;
+    }
+    support = all.indices();
+  }
+  const std::size_t n = support.size();
+  std::vector<Bitset> small;
+  for (const Bitset& c : conflicts) {
+    if (c.none()) continue;
+    Bitset s(n);
+    for (std::size_t i = 0; i < n; ++i)
+      if (c.test(support[i])) s.set(i);
+    small.push_back(std::move(s));
+  }
+  if (small.empty()) return result;  // nothing to explain: no diagnosis is listed
+  // Drop duplicates and supersets: they are hit whenever a subset is.
+  std::sort(small.begin(), small.end(), [](const Bitset& a, const Bitset& b) {
+    const std::size_t ca = a.count(), cb = b.count();
+    return ca != cb ? ca < cb : a < b;
+  });
+  std::vector<Bitset> minimal;
+  for (Bitset& c : small) {
+    bool dominated = false;
+    for (const Bitset& m : minimal)
+      if (m.is_subset_of(c)) {
+        dominated = true;
+        break;
+      }
+    if (!dominated) minimal.push_back(std::move(c));
+  }
+  // Forced singletons belong to every minimal diagnosis; conflicts they hit are done.
+  Bitset forced(n);
+  for (const Bitset& c : minimal)
+    if (c.count() == 1) forced |= c;
+  std::vector<Bitset> rest;
+  for (Bitset& c : minimal)
+    if (!c.intersects(forced)) rest.push_back(std::move(c));
+  const std::size_t forced_count = forced.count();
+  std::vector<std::vector<std::size_t>> found;
+  if (forced_count <= limits.max_cardinality) {
+    if (rest.empty()) {
+      found.emplace_back();
+    } else {
+      const std::size_t room = limits.max_cardinality - forced_count;
+      HittingSetSearch search(std::move(rest), n, limits.node_budget, limits.max_diagnoses + 1);
+      bool finished = search.disjoint_lower_bound(search.all_conflicts()) > room;
+      for (std::size_t level = 1; !finished && level <= room; ++level) {
+        if (!search.run_level(level)) {
+          result.status = EnumerationStatus::budget_exhausted;
+          break;
+        }
+      }
+      result.nodes = search.nodes();
+      found = search.found();
+    }
+  }
+  if (found.size() > limits.max_diagnoses) {
+    found.resize(limits.max_diagnoses);
+    result.status = EnumerationStatus::budget_exhausted;
+  }
+  for (const auto& set : found) {
+    MinimalDiagnosis d;
+    forced.for_each([&](std::size_t e) { d.faults.push_back(support[e]); });
+    for (std::size_t e : set) d.faults.push_back(support[e]);
+    std::sort(d.faults.begin(), d.faults.end());
+    for (std::size_t f : d.faults) d.log_prior_odds += log_odds(priors[f]);
+    result.diagnoses.push_back(std::move(d));
+  }
+  rank_diagnoses(result.diagnoses);
+  return result;
+}
+
+DiagnosesResult minimal_diagnoses(const fml::ModeMatrix& matrix, const LabelSets& labels,
+                                  std::span<const TestResult> effective,
+                                  std::span<const double> priors, const DiagnosisLimits& limits) {
+  std::vector<Bitset> conflicts;
+  for (std::size_t t = 0; t < effective.size(); ++t)
+    if (effective[t] == TestResult::fail) conflicts.push_back(matrix.cover[t] - labels.good);
+  return minimal_hitting_sets(conflicts, priors, limits);
+}
+
+std::vector<double> fault_priors(const fml::CompiledModel& model) {
+  std::vector<double> priors;
+  priors.reserve(model.faults.size());
+  for (const fml::FaultInfo& f : model.faults) {
+    double p = f.prior.value_or(kDefaultPrior);
+    if (!(p > 1e-12)) p = 1e-12;  // also catches NaN
+    if (p > 1 - 1e-12) p = 1 - 1e-12;
+    priors.push_back(p);
+  }
+  return priors;
+}
+
+std::vector<Label> component_labels(const fml::CompiledModel& model,
+                                    std::span<const FaultHealth> faults) {
+  const std::size_t n = model.components.size();
+  std::vector<std::size_t> total(n, 0), good(n, 0), bad(n, 0), suspect(n, 0);
+  for (std::size_t f = 0; f < faults.size(); ++f) {
+    std::size_t c = model.faults[f].component;
+    // Walk up the tree; the depth guard protects against a (malformed) parent cycle.
+    for (std::size_t depth = 0; c != fml::kNone && c < n && depth <= n; ++depth) {
+      ++total[c];
+      good[c] += faults[f].label == Label::good;
+      bad[c] += faults[f].label == Label::bad;
+      suspect[c] += faults[f].label == Label::suspect;
+      c = model.components[c].parent;
+    }
+  }
+  std::vector<Label> out(n, Label::unknown);
+  for (std::size_t c = 0; c < n; ++c) {
+    if (bad[c])
+      out[c] = Label::bad;
+    else if (suspect[c])
+      out[c] = Label::suspect;
+    else if (total[c] > 0 && good[c] == total[c])
+      out[c] = Label::good;
+  }
+  return out;
+}
+
+Diagnosis diagnose(const fml::CompiledModel& model, const DiagnosisInput& input,
+                   const DiagnosisLimits& limits) {
+  std::vector<TestResult> effective =
+      effective_results(model, input.mode, input.observations, input.active_procedures);
+  const LabelSets labels =
+      compute_labels(model.matrices[input.mode], model.faults.size(), effective);
+  return assemble(model, input.mode, std::move(effective), labels, input.active_procedures,
+                  input.t_s, limits);
+}
+
+// ---- Reasoner --------------------------------------------------------------------------------
+
+Reasoner::Reasoner(const fml::CompiledModel& model, std::size_t mode)
+    : model_(&model),
+      mode_(mode),
+      raw_(model.tests.size()),
+      latched_(model.tests.size(), false),
+      enabled_(model.tests.size(), false),
+      effective_(model.tests.size(), TestResult::unknown),
+      pass_count_(model.faults.size(), 0) {
+  assert(mode < model.matrices.size());
+  recompute_all();
+}
+
+TestResult Reasoner::effective_of(std::size_t test) const {
+  const TestResult raw = latched_[test] ? TestResult::fail : raw_[test].result;
+  return effective_result(*model_, model_->matrices[mode_], enabled_, test, raw);
+}
+
+void Reasoner::apply(std::size_t test, TestResult now) {
+  const TestResult before = effective_[test];
+  if (before == now) return;
+  const Bitset& cover = model_->matrices[mode_].cover[test];
+  if (before == TestResult::pass)
+    cover.for_each([&](std::size_t f) {
+      if (--pass_count_[f] == 0) labels_.good.reset(f);
+    });
+  if (now == TestResult::pass)
+    cover.for_each([&](std::size_t f) {
+      if (pass_count_[f]++ == 0) labels_.good.set(f);
+    });
+  if (before == TestResult::fail)
+    failed_.erase(std::lower_bound(failed_.begin(), failed_.end(), test));
+  if (now == TestResult::fail)
+    failed_.insert(std::lower_bound(failed_.begin(), failed_.end(), test), test);
+  effective_[test] = now;
+}
+
+void Reasoner::recompute_failed() { derive_from_failed(model_->matrices[mode_], failed_, labels_); }
+
+void Reasoner::recompute_all() {
+  const std::size_t faults = model_->faults.size();
+  labels_.good = Bitset(faults);
+  std::fill(pass_count_.begin(), pass_count_.end(), 0);
+  std::fill(effective_.begin(), effective_.end(), TestResult::unknown);
+  failed_.clear();
+  for (std::size_t t = 0; t < effective_.size(); ++t) apply(t, effective_of(t));
+  recompute_failed();
+}
+
+void Reasoner::set_mode(std::size_t mode) {
+  assert(mode < model_->matrices.size());
+  mode_ = mode;
+  recompute_all();
+}
+
+void Reasoner::set_result(std::size_t test, Observation observation) {
+  assert(test < raw_.size());
+  raw_[test] = observation;
+  // Only a FAIL that counts latches: an active test's result outside its procedure does not.
+  if (model_->tests[test].latching && observation.result == TestResult::fail &&
+      effective_result(*model_, model_->matrices[mode_], enabled_, test, TestResult::fail) ==
+          TestResult::fail)
+    latched_[test] = true;
+  const TestResult before = effective_[test];
+  apply(test, effective_of(test));
+  if (before != effective_[test]) recompute_failed();
+}
+
+void Reasoner::clear_latch(std::size_t test) {
+  assert(test < raw_.size());
+  latched_[test] = false;
+  const TestResult before = effective_[test];
+  apply(test, effective_of(test));
+  if (before != effective_[test]) recompute_failed();
+}
+
+void Reasoner::set_active_procedures(std::vector<ProcedureRef> procedures) {
+  active_ = std::move(procedures);
+  enabled_ = enabled_tests(*model_, active_);
+  for (std::size_t t = 0; t < effective_.size(); ++t) apply(t, effective_of(t));
+  recompute_failed();
+}
+
+Diagnosis Reasoner::diagnose(double t_s, const DiagnosisLimits& limits) const {
+  return assemble(*model_, mode_, effective_, labels_, active_, t_s, limits);
+}
+
+}  // namespace haven::diagnosis
