@@ -1,0 +1,1 @@
+haven_add_module(prognostics DEPENDS core LIBS yaml-cpp fmt::fmt)
