@@ -1,0 +1,1 @@
+haven_add_module(world DEPENDS core LIBS Boost::headers SQLite::SQLite3 fmt::fmt)
