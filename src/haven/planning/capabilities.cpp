@@ -1,0 +1,228 @@
+#include "haven/planning/capabilities.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace haven::planning {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void intersect(std::map<std::string, fml::Range>& into,
+               const std::map<std::string, fml::Range>& r) {
+  for (const auto& [var, range] : r) {
+    auto& cur = into[var];
+    if (range.min) cur.min = cur.min ? std::max(*cur.min, *range.min) : *range.min;
+    if (range.max) cur.max = cur.max ? std::min(*cur.max, *range.max) : *range.max;
+  }
+}
+
+// Components with a present fault, closed upwards is NOT done: a fault of a sub-component
+// fails that sub-component; a function implemented by a parent component is lost only when the
+// parent itself or one of its descendants is faulty — so mark each faulty component and all its
+// ancestors.
+std::vector<bool> faulty_components(const fml::CompiledModel& model, const core::Bitset& present) {
+  std::vector<bool> faulty(model.components.size(), false);
+  for (std::size_t f = 0; f < model.faults.size() && f < present.size(); ++f) {
+    if (!present.test(f)) continue;
+    std::size_t c = model.faults[f].component;
+    std::size_t guard = 0;
+    while (c != fml::kNone && c < faulty.size() && guard++ <= faulty.size()) {
+      faulty[c] = true;
+      c = model.components[c].parent;
+    }
+  }
+  return faulty;
+}
+
+}  // namespace
+
+bool Capabilities::has(std::size_t function) const {
+  return function < functions.size() && functions.test(function);
+}
+
+double Capabilities::min_of(const std::string& var) const {
+  auto it = restrict.find(var);
+  return it != restrict.end() && it->second.min ? *it->second.min : -kInf;
+}
+
+double Capabilities::max_of(const std::string& var) const {
+  auto it = restrict.find(var);
+  return it != restrict.end() && it->second.max ? *it->second.max : kInf;
+}
+
+Capabilities capabilities_for(const fml::CompiledModel& model, const core::Bitset& present,
+                              const std::vector<std::size_t>& applied, std::size_t mode) {
+  Capabilities caps;
+  caps.mode = mode;
+  caps.assumed_faults = present;
+  const std::size_t n = model.functions.size();
+  std::vector<bool> direct_loss(n, false);
+  for (std::size_t f = 0; f < model.fault_functions.size() && f < present.size(); ++f) {
+    if (!present.test(f)) continue;
+    for (std::size_t fn : model.fault_functions[f].lost)
+      if (fn < n) direct_loss[fn] = true;
+  }
+  // Faults handled by an applied recovery no longer count against functions or impacts.
+  core::Bitset mitigated(present.size());
+  std::vector<bool> restored(n, false);
+  for (std::size_t r : applied) {
+    if (r >= model.recoveries.size()) continue;
+    for (std::size_t f : model.recoveries[r].trigger)
+      if (f < mitigated.size()) mitigated.set(f);
+    for (std::size_t fn : model.recoveries[r].restores)
+      if (fn < n) restored[fn] = true;
+  }
+  for (const auto& impact : model.impacts) {
+    bool applies = false;
+    bool all_mitigated = !impact.faults.empty();
+    for (std::size_t f : impact.faults) {
+      if (f < present.size() && present.test(f)) applies = true;
+      if (f >= mitigated.size() || !mitigated.test(f)) all_mitigated = false;
+    }
+    if (!applies || all_mitigated) continue;
+    for (std::size_t fn : impact.lost)
+      if (fn < n) direct_loss[fn] = true;
+    intersect(caps.restrict, impact.restrict);
+    if (impact.force_mode) caps.mode = *impact.force_mode;
+  }
+  for (std::size_t r : applied) {
+    if (r >= model.recoveries.size()) continue;
+    intersect(caps.restrict, model.recoveries[r].restrict);
+    if (model.recoveries[r].result_mode) caps.mode = *model.recoveries[r].result_mode;
+  }
+
+  const auto faulty = faulty_components(model, present);
+  // Evaluate the AND/OR tree bottom-up by memoised recursion (the tree is acyclic; a guard
+  // against malformed input treats a revisited node as lost).
+  std::vector<int> memo(n, -1);  // -1 unknown, 0 lost, 1 available, 2 in progress
+  auto eval = [&](auto&& self, std::size_t i) -> bool {
+    if (memo[i] == 0 || memo[i] == 1) return memo[i] == 1;
+    if (memo[i] == 2) return false;
+    memo[i] = 2;
+    const auto& fn = model.functions[i];
+    bool ok = !direct_loss[i];
+    for (std::size_t c : fn.implemented_by)
+      if (c < faulty.size() && faulty[c]) ok = false;
+    if (!fn.children.empty()) {
+      bool gate = fn.gate == fml::Gate::all;
+      for (std::size_t ch : fn.children) {
+        if (ch >= n) continue;
+        bool a = self(self, ch);
+        gate = fn.gate == fml::Gate::all ? (gate && a) : (gate || a);
+      }
+      ok = ok && gate;
+    }
+    if (restored[i]) ok = true;
+    memo[i] = ok ? 1 : 0;
+    return ok;
+  };
+  caps.functions = core::Bitset(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (eval(eval, i)) caps.functions.set(i);
+  for (const auto& [var, range] : caps.restrict)
+    if (range.min && range.max && *range.min > *range.max) caps.infeasible_restriction = true;
+  return caps;
+}
+
+core::Bitset assumed_faults(const fml::CompiledModel& model, const Health& health) {
+  core::Bitset present(model.faults.size());
+  for (std::size_t f = 0; f < health.labels.size() && f < present.size(); ++f)
+    if (health.labels[f] == FaultLabel::bad || health.labels[f] == FaultLabel::suspect)
+      present.set(f);
+  for (const auto& g : health.groups)
+    for (std::size_t f : g.faults)
+      if (f < present.size()) present.set(f);
+  return present;
+}
+
+std::vector<std::size_t> applied_recoveries(const fml::CompiledModel& model, const State& state) {
+  std::vector<std::size_t> out;
+  for (std::size_t r = 0; r < model.recoveries.size(); ++r)
+    if (std::find(state.recoveries_used.begin(), state.recoveries_used.end(),
+                  model.recoveries[r].id) != state.recoveries_used.end())
+      out.push_back(r);
+  return out;
+}
+
+namespace {
+std::size_t mode_of(const fml::CompiledModel& model, const State& state) {
+  std::size_t m = state.mode.empty() ? 0 : model.mode_index(state.mode);
+  return m == fml::kNone ? 0 : m;
+}
+
+core::Bitset bad_only(const fml::CompiledModel& model, const Health& health) {
+  core::Bitset present(model.faults.size());
+  for (std::size_t f = 0; f < health.labels.size() && f < present.size(); ++f)
+    if (health.labels[f] == FaultLabel::bad) present.set(f);
+  return present;
+}
+
+// Smaller is worse: (functions available, −altitude floor, −index) compared lexicographically.
+struct MemberScore {
+  std::size_t available;
+  double floor_m;
+};
+}  // namespace
+
+Capabilities get_ac_capabilities(const fml::CompiledModel& model, const State& state,
+                                 const Health& health) {
+  return capabilities_for(model, assumed_faults(model, health), applied_recoveries(model, state),
+                          mode_of(model, state));
+}
+
+bool impacts_differ(const fml::CompiledModel& model, const Health& health,
+                    const AmbiguityGroup& group, const State& state) {
+  if (group.faults.size() < 2) return false;
+  const auto applied = applied_recoveries(model, state);
+  const auto base = bad_only(model, health);
+  std::optional<Capabilities> first;
+  for (std::size_t f : group.faults) {
+    if (f >= base.size()) continue;
+    auto present = base;
+    present.set(f);
+    auto caps = capabilities_for(model, present, applied, mode_of(model, state));
+    caps.assumed_faults = core::Bitset();  // compare effects, not causes
+    if (!first) {
+      first = std::move(caps);
+    } else if (!(caps == *first)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+std::size_t worst_member(const fml::CompiledModel& model, const Health& health,
+                         const AmbiguityGroup& group, const State& state) {
+  const auto applied = applied_recoveries(model, state);
+  const auto base = bad_only(model, health);
+  std::size_t worst = group.faults.empty() ? fml::kNone : group.faults.front();
+  std::optional<MemberScore> worst_score;
+  for (std::size_t f : group.faults) {
+    if (f >= base.size()) continue;
+    auto present = base;
+    present.set(f);
+    auto caps = capabilities_for(model, present, applied, mode_of(model, state));
+    MemberScore s{caps.functions.count(), caps.min_of("alt_agl_m")};
+    if (!worst_score || s.available < worst_score->available ||
+        (s.available == worst_score->available && s.floor_m > worst_score->floor_m)) {
+      worst_score = s;
+      worst = f;
+    }
+  }
+  return worst;
+}
+
+Health resolve(const Health& health, std::size_t group_index, std::size_t member) {
+  Health out = health;
+  if (group_index >= out.groups.size()) return out;
+  for (std::size_t f : out.groups[group_index].faults) {
+    if (f >= out.labels.size()) out.labels.resize(f + 1, FaultLabel::good);
+    out.labels[f] = f == member ? FaultLabel::bad : FaultLabel::good;
+  }
+  out.groups.erase(out.groups.begin() + static_cast<std::ptrdiff_t>(group_index));
+  return out;
+}
+
+}  // namespace haven::planning

@@ -1,0 +1,67 @@
+#pragma once
+// C' = get_ac_capabilities(X, F, C) (paper, Algorithm 1 line 3; decision.md "Capabilities").
+//
+// Faults assumed present: every BAD fault, and — the worst case over an ambiguity group — every
+// member of every group and every SUSPECT fault (only one member is faulty, but the plan must be
+// safe whichever it is; the worst case over members is the union of their losses and the
+// intersection of their restrictions). UNKNOWN counts as good: at start-up every fault is
+// unknown and the aircraft must still be able to fly.
+//
+// Functions: a leaf is lost when a component implementing it (or one of its descendants) has a
+// present fault, or when the fault's compiled effects list it; an `all` gate needs every child,
+// an `any` gate one. Applied recoveries restore their functions and lift the impacts whose
+// faults they trigger on. Restrictions: the aircraft's limits ∩ impacts' ∩ recoveries'.
+#include <cstddef>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "haven/core/bitset.hpp"
+#include "haven/fml/compiled_model.hpp"
+#include "haven/planning/types.hpp"
+
+namespace haven::planning {
+
+struct Capabilities {
+  core::Bitset functions;                      // available, per model function index
+  std::map<std::string, fml::Range> restrict;  // variable id → allowed range (intersected)
+  std::size_t mode = 0;                        // index into the model's modes
+  core::Bitset assumed_faults;                 // faults the plan must survive
+  bool infeasible_restriction = false;         // some range became empty (min > max)
+
+  bool has(std::size_t function) const;
+  // Convenience bounds (±inf when unrestricted).
+  double min_of(const std::string& var) const;
+  double max_of(const std::string& var) const;
+  friend bool operator==(const Capabilities&, const Capabilities&) = default;
+};
+
+// `present` = faults assumed present; `applied` = indices of recoveries in force.
+Capabilities capabilities_for(const fml::CompiledModel& model, const core::Bitset& present,
+                              const std::vector<std::size_t>& applied, std::size_t mode);
+
+// The faults the plan must survive under `health` (see above).
+core::Bitset assumed_faults(const fml::CompiledModel& model, const Health& health);
+
+// Recovery indices named in state.recoveries_used (unknown names are ignored).
+std::vector<std::size_t> applied_recoveries(const fml::CompiledModel& model, const State& state);
+
+Capabilities get_ac_capabilities(const fml::CompiledModel& model, const State& state,
+                                 const Health& health);
+
+// Whether the members of a group leave the aircraft with different capabilities (then active
+// diagnosis is worth flying). Each member is evaluated alone on top of the BAD faults.
+bool impacts_differ(const fml::CompiledModel& model, const Health& health,
+                    const AmbiguityGroup& group, const State& state);
+
+// The member whose capabilities are worst (most functions lost, then tightest altitude floor,
+// then lowest index): the outcome an AD step is planned for.
+std::size_t worst_member(const fml::CompiledModel& model, const Health& health,
+                         const AmbiguityGroup& group, const State& state);
+
+// The health after the procedure resolved `group` to `member`: member BAD, the others GOOD,
+// the group removed.
+Health resolve(const Health& health, std::size_t group_index, std::size_t member);
+
+}  // namespace haven::planning

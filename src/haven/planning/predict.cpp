@@ -1,0 +1,292 @@
+#include "haven/planning/predict.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace haven::planning {
+
+namespace {
+
+constexpr double kTerrainClearanceM = 0.5;  // below this the leg touches the ground
+
+bool finite(const Position& p) {
+  return std::isfinite(p.east_m) && std::isfinite(p.north_m) && std::isfinite(p.alt_amsl_m);
+}
+
+Rejection reject(std::string check, std::string detail, const Position& where, double t_s) {
+  return Rejection{std::move(check), std::move(detail), where, t_s};
+}
+
+// Interpolated time of a point along a leg (by horizontal, else vertical progress).
+double time_at(const Leg& leg, const Position& p) {
+  double dh = std::hypot(leg.to.east_m - leg.from.east_m, leg.to.north_m - leg.from.north_m);
+  double s = 0;
+  if (dh > 1e-9) {
+    s = std::hypot(p.east_m - leg.from.east_m, p.north_m - leg.from.north_m) / dh;
+  } else if (std::abs(leg.to.alt_amsl_m - leg.from.alt_amsl_m) > 1e-9) {
+    s = (p.alt_amsl_m - leg.from.alt_amsl_m) / (leg.to.alt_amsl_m - leg.from.alt_amsl_m);
+  }
+  s = std::clamp(s, 0.0, 1.0);
+  return leg.t0_s + (leg.t1_s - leg.t0_s) * s;
+}
+
+}  // namespace
+
+double agl_m(const Airspace& airspace, const Position& p) {
+  return p.alt_amsl_m - airspace.terrain_amsl_m(p.east_m, p.north_m);
+}
+
+double effective_speed_mps(const Context& ctx, const Capabilities& caps, double requested_mps) {
+  double v = requested_mps > 0 && std::isfinite(requested_mps) ? requested_mps
+                                                               : ctx.limits.cruise_speed_mps;
+  v = std::min({v, ctx.limits.max_speed_mps, caps.max_of("ground_speed_mps"),
+                caps.max_of("speed_mps"), caps.max_of("airspeed_mps")});
+  return v;
+}
+
+double effective_climb_mps(const Context& ctx, const Capabilities& caps) {
+  return std::min(ctx.limits.max_climb_mps, caps.max_of("climb_rate_mps"));
+}
+
+double effective_descent_mps(const Context& ctx, const Capabilities& caps) {
+  return std::min(ctx.limits.max_descent_mps, caps.max_of("descent_rate_mps"));
+}
+
+double floor_agl_m(const Context& ctx, const Capabilities& caps) {
+  return std::max(ctx.limits.min_agl_m, caps.min_of("alt_agl_m"));
+}
+
+double ceiling_agl_m(const Context& ctx, const Capabilities& caps) {
+  return std::min(ctx.limits.max_agl_m, caps.max_of("alt_agl_m"));
+}
+
+std::optional<Rejection> is_safe(const Context& ctx, const Node& node, const Leg& leg,
+                                 const LegFlags& flags) {
+  if (!finite(leg.from) || !finite(leg.to) || !std::isfinite(leg.t0_s) || !std::isfinite(leg.t1_s))
+    return reject("invalid", "non-finite position or time", leg.from, node.state.t_s);
+  const auto& air = ctx.airspace;
+  const auto profile = air.terrain_along(leg);
+  if (!flags.lift_floor) {
+    const double floor = floor_agl_m(ctx, node.caps);
+    if (profile.min_agl_m < floor - 1e-6)
+      return reject(
+          "min_agl",
+          fmt::format("{:.2f} m above terrain, the floor is {:.3f} m", profile.min_agl_m, floor),
+          profile.min_at, time_at(leg, profile.min_at));
+  } else if (!flags.landing && profile.min_agl_m < kTerrainClearanceM &&
+             agl_m(air, leg.from) >= kTerrainClearanceM) {
+    return reject("terrain", fmt::format("{:.2f} m above terrain", profile.min_agl_m),
+                  profile.min_at, time_at(leg, profile.min_at));
+  }
+  const double ceiling = ceiling_agl_m(ctx, node.caps);
+  if (profile.max_agl_m > ceiling + 1e-6)
+    return reject(
+        "max_agl",
+        fmt::format("{:.2f} m above terrain, the ceiling is {:.2f} m", profile.max_agl_m, ceiling),
+        profile.max_at, time_at(leg, profile.max_at));
+  if (auto hit = air.first_obstacle(leg))
+    return reject("obstacle", fmt::format("obstacle {} not cleared", hit->id), hit->where,
+                  hit->t_s);
+  static const std::vector<std::string> kNoExempt;
+  if (auto hit =
+          air.first_foreign_volume(leg, flags.exempt_volumes ? node.exempt_volumes : kNoExempt))
+    return reject("reserved_volume", fmt::format("enters volume {} while it is active", hit->id),
+                  hit->where, hit->t_s);
+  if (!flags.emergency) {
+    if (auto hit = air.leaves_own_volume(leg))
+      return reject("own_volume", "leaves the own operating volume outside an emergency",
+                    hit->where, hit->t_s);
+  }
+  for (const auto& crossing : air.fence_crossings(leg)) {
+    if (crossing.exclusion)
+      return reject("fence", fmt::format("crosses exclusion fence {}", crossing.id), crossing.where,
+                    crossing.t_s);
+    if (!crossing.requires_function.empty()) {
+      std::size_t fn = ctx.model.function_index(crossing.requires_function);
+      if (fn == fml::kNone || !node.caps.has(fn))
+        return reject("fence",
+                      fmt::format("crossing fence {} needs {}, which is not available", crossing.id,
+                                  crossing.requires_function),
+                      crossing.where, crossing.t_s);
+    }
+  }
+  return std::nullopt;
+}
+
+std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const Node& node,
+                                                     const Outcome& outcome,
+                                                     std::string_view schema) {
+  Prediction pred;
+  pred.node = node;
+  Node& x = pred.node;
+  x.root = false;
+  x.exempt_volumes.clear();
+  x.below_floor = false;
+  pred.polyline.push_back(node.state.position);
+  bool first_leg = true;
+  const bool escaping = node.root && !node.exempt_volumes.empty();
+
+  auto energy_check = [&](const SegmentEnergy& e, const Position& where,
+                          double t0) -> std::optional<Rejection> {
+    if (e.event) return reject("battery", *e.event, where, t0 + e.event_t_s);
+    if (e.min_soc_pessimistic < ctx.limits.soc_reserve - 1e-12)
+      return reject("soc_reserve",
+                    fmt::format("pessimistic state of charge {:.3f} below the reserve {:.3f}",
+                                e.min_soc_pessimistic, ctx.limits.soc_reserve),
+                    where, t0 + e.duration_s);
+    return std::nullopt;
+  };
+  auto push_step = [&](StepKind kind, const Action& a, double speed) {
+    Step s;
+    s.kind = kind;
+    s.schema = std::string(schema);
+    s.label = a.label;
+    s.position = x.state.position;
+    s.speed_mps = speed;
+    s.t_s = x.state.t_s;
+    s.alt_agl_m = agl_m(ctx.airspace, x.state.position);
+    s.soc_fraction = x.battery.soc_nominal;
+    s.soc_pessimistic = x.battery.soc_pessimistic;
+    s.emergency = outcome.emergency;
+    s.survey = a.survey;
+    pred.steps.push_back(std::move(s));
+  };
+  // Flies a straight segment (with the checks) and moves the state to its end.
+  auto fly = [&](const Position& to, double speed_req, LegFlags flags,
+                 double hover_after_s) -> std::optional<Rejection> {
+    const Position from = x.state.position;
+    if (!finite(to)) return reject("invalid", "non-finite target", from, x.state.t_s);
+    const double dh = std::hypot(to.east_m - from.east_m, to.north_m - from.north_m);
+    const double dz = to.alt_amsl_m - from.alt_amsl_m;
+    const double v = effective_speed_mps(ctx, x.caps, speed_req);
+    const double vz =
+        dz >= 0 ? effective_climb_mps(ctx, x.caps) : effective_descent_mps(ctx, x.caps);
+    if (dh > 1e-9 && !(v > 0))
+      return reject("speed", "no positive speed is allowed", from, x.state.t_s);
+    if (std::abs(dz) > 1e-9 && !(vz > 0))
+      return reject("climb", "no vertical rate is allowed", from, x.state.t_s);
+    const double t_h = dh > 1e-9 ? dh / v : 0;
+    const double t_v = std::abs(dz) > 1e-9 ? std::abs(dz) / vz : 0;
+    const double dur = std::max(t_h, t_v);
+    // Horizontal speed is what is left when the climb dominates (limits hold on both axes).
+    const double v_h = dur > 0 ? dh / dur : 0;
+    const double v_z = dur > 0 ? std::abs(dz) / dur : 0;
+    Leg leg{from, to, x.state.t_s, x.state.t_s + dur};
+    if (auto r = is_safe(ctx, x, leg, flags)) return r;
+    const auto e = ctx.energy.fly(x.battery, dh, v_h, dz, v_z, hover_after_s);
+    if (auto r = energy_check(e, to, x.state.t_s)) return r;
+    x.state.position = to;
+    x.state.t_s += e.duration_s > dur ? e.duration_s : dur + hover_after_s;
+    x.state.ground_speed_mps = v_h;
+    x.battery = e.end;
+    pred.polyline.push_back(to);
+    return std::nullopt;
+  };
+
+  for (const auto& a : outcome.actions) {
+    LegFlags flags{outcome.emergency, false, escaping && first_leg, false};
+    switch (a.kind) {
+      case ActionKind::go_to:
+      case ActionKind::climb_to: {
+        // Below the height floor (a bad start, or a floor raised by a new diagnosis): leave by
+        // the shortest way, straight up to the floor; then every leg obeys every check.
+        if (first_leg) {
+          const double floor = floor_agl_m(ctx, x.caps);
+          const double here_agl = agl_m(ctx.airspace, x.state.position);
+          if (std::isfinite(floor) && here_agl < floor - 1e-6) {
+            Position up = x.state.position;
+            up.alt_amsl_m += floor - here_agl + 0.5;
+            LegFlags climb{outcome.emergency, true, escaping, false};
+            if (auto r = fly(up, 0, climb, 0)) return std::unexpected(*r);
+            Action out;
+            out.kind = ActionKind::climb_to;
+            out.label = "climb_out";
+            push_step(StepKind::go_to, out, 0);
+            // A start inside a foreign volume still leaves it on the next leg; the floor
+            // holds again.
+            flags.lift_floor = false;
+          }
+        }
+        if (auto r = fly(a.target, a.speed_mps, flags, 0)) return std::unexpected(*r);
+        push_step(StepKind::go_to, a, x.state.ground_speed_mps);
+        first_leg = false;
+        break;
+      }
+      case ActionKind::maneuver: {
+        // Climb by climb_m, hold, come back (the executive flies it at the current spot).
+        const Position start = x.state.position;
+        Position top = start;
+        top.alt_amsl_m += a.climb_m;
+        const double vz = effective_climb_mps(ctx, x.caps);
+        const double vd = effective_descent_mps(ctx, x.caps);
+        if (a.climb_m > 0 && !(vz > 0 && vd > 0))
+          return std::unexpected(reject("climb", "the maneuver needs a climb", start, x.state.t_s));
+        const double t_up = a.climb_m > 0 ? a.climb_m / vz : 0;
+        const double t_down = a.climb_m > 0 ? a.climb_m / vd : 0;
+        const double hold = std::max(a.hold_s, a.duration_s - t_up - t_down);
+        Leg up{start, top, x.state.t_s, x.state.t_s + t_up + hold};
+        // A vertical climb never brings the aircraft nearer the ground: the floor is not
+        // applied, terrain clearance and the ceiling are.
+        LegFlags mflags{outcome.emergency, true, false, false};
+        if (auto r = is_safe(ctx, x, up, mflags)) return std::unexpected(*r);
+        const auto e1 = ctx.energy.fly(x.battery, 0, 0, a.climb_m, a.climb_m > 0 ? vz : 0, hold);
+        if (auto r = energy_check(e1, top, x.state.t_s)) return std::unexpected(*r);
+        const auto e2 = ctx.energy.fly(e1.end, 0, 0, -a.climb_m, a.climb_m > 0 ? vd : 0, 0);
+        if (auto r = energy_check(e2, start, x.state.t_s + t_up + hold)) return std::unexpected(*r);
+        x.battery = e2.end;
+        x.state.t_s += t_up + hold + t_down;
+        x.state.ground_speed_mps = 0;
+        push_step(StepKind::maneuver, a, 0);
+        first_leg = false;
+        break;
+      }
+      case ActionKind::reconfigure:
+        push_step(StepKind::reconfigure, a, x.state.ground_speed_mps);
+        break;
+      case ActionKind::land: {
+        // Hover allowance for a missed approach first, then the descent to the ground.
+        Position ground = x.state.position;
+        ground.alt_amsl_m = ctx.airspace.terrain_amsl_m(ground.east_m, ground.north_m);
+        if (!std::isfinite(ground.alt_amsl_m))
+          return std::unexpected(reject("terrain", "no terrain height at the landing spot",
+                                        x.state.position, x.state.t_s));
+        LegFlags lflags{outcome.emergency, true, escaping && first_leg, true};
+        const double hover = ctx.limits.landing_hover_s;
+        if (auto r = fly(ground, 0, lflags, 0)) return std::unexpected(*r);
+        const auto allowance = ctx.energy.fly(x.battery, 0, 0, 0, 0, hover);
+        const double touchdown_soc = allowance.end.soc_pessimistic;
+        if (touchdown_soc < ctx.limits.soc_landing_reserve - 1e-12)
+          return std::unexpected(reject(
+              "landing_reserve",
+              fmt::format("pessimistic state of charge {:.3f} at touchdown (with {:.0f} s hover "
+                          "allowance) below the landing reserve {:.3f}",
+                          touchdown_soc, hover, ctx.limits.soc_landing_reserve),
+              ground, x.state.t_s));
+        x.state.ground_speed_mps = 0;
+        push_step(StepKind::land, a, 0);
+        first_leg = false;
+        break;
+      }
+      case ActionKind::deploy:
+        x.state.ground_speed_mps = 0;
+        push_step(StepKind::deploy, a, 0);
+        break;
+    }
+  }
+  x.next = outcome.next;
+  x.severity += outcome.severity;
+  x.goals_lost += outcome.goals_lost;
+  x.depth += 1;
+  if (outcome.health) x.health = *outcome.health;
+  for (const auto& r : outcome.add_recoveries) x.state.recoveries_used.push_back(r);
+  if (outcome.mode) x.state.mode = *outcome.mode;
+  if (outcome.procedure) x.state.procedures_flown[*outcome.procedure] += 1;
+  if (outcome.ad_place) x.ad_places.push_back(*outcome.ad_place);
+  if (outcome.tags_here) x.state.tags_here = *outcome.tags_here;
+  x.state.soc_fraction = x.battery.soc_nominal;
+  return pred;
+}
+
+}  // namespace haven::planning

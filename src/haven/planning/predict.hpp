@@ -1,0 +1,52 @@
+#pragma once
+// The shared halves of every schema (paper, Algorithm 1 lines 7–8):
+//   predict_forward(X, F, Y): flies the outcome's actions from the node's state — time, energy
+//     (nominal and pessimistic, from the EnergyModel), position, clamped to the restrictions;
+//   is_safe: every check of decision.md along each whole leg — terrain floor and ceiling,
+//     obstacles, others' volumes in their windows, the own volume unless emergency, fence
+//     crossings and the functions they need, speed and climb limits, SoC reserves.
+// The first failed check is returned as a Rejection naming the check, the place and the time.
+#include <expected>
+#include <optional>
+#include <vector>
+
+#include "haven/planning/schema.hpp"
+
+namespace haven::planning {
+
+struct Prediction {
+  Node node;  // X' (state, battery, next, severity; caps not yet updated)
+  std::vector<Step> steps;
+  std::vector<Position> polyline;  // the positions flown, start first
+};
+
+std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const Node& node,
+                                                     const Outcome& outcome,
+                                                     std::string_view schema);
+
+// Whether one straight leg flown by the node's aircraft is safe. `emergency` lifts the own
+// volume; `lift_floor` the height floor (a climb out, a maneuver, the final descent — terrain
+// clearance still holds except when `landing`); `exempt_volumes` ignores the node's exempt
+// volumes (the first leg out of a start inside one).
+struct LegFlags {
+  bool emergency = false;
+  bool lift_floor = false;
+  bool exempt_volumes = false;
+  bool landing = false;
+};
+std::optional<Rejection> is_safe(const Context& ctx, const Node& node, const Leg& leg,
+                                 const LegFlags& flags);
+
+// Height above terrain of a position.
+double agl_m(const Airspace& airspace, const Position& p);
+
+// The commanded speed after the restrictions (ground_speed_mps, speed_mps) and aircraft limit.
+double effective_speed_mps(const Context& ctx, const Capabilities& caps, double requested_mps);
+double effective_climb_mps(const Context& ctx, const Capabilities& caps);
+double effective_descent_mps(const Context& ctx, const Capabilities& caps);
+
+// The height band a leg must stay in: [floor, ceiling] above terrain.
+double floor_agl_m(const Context& ctx, const Capabilities& caps);
+double ceiling_agl_m(const Context& ctx, const Capabilities& caps);
+
+}  // namespace haven::planning

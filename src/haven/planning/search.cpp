@@ -1,0 +1,335 @@
+#include "haven/planning/search.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "haven/planning/predict.hpp"
+
+namespace haven::planning {
+
+namespace {
+
+class Search {
+ public:
+  Search(const Problem& problem, const Options& options, const SchemaSet& schemas)
+      : problem_(problem),
+        options_(options),
+        schemas_(schemas),
+        ctx_{problem.model,  problem.mission, problem.airspace,
+             problem.energy, problem.limits,  options} {
+    max_depth_ = options.max_depth ? options.max_depth : problem.mission.waypoints.size() + 8;
+    sites_ = problem.airspace.landing_sites(problem.state.position);
+  }
+
+  Decision run() {
+    Decision d;
+    Node root = root_node(problem_);
+    record_root();
+    expand(root, 0);
+    if (best_) {
+      d.plan = *best_;
+      d.status = timed_out_ ? SearchStatus::best_so_far : SearchStatus::found;
+      if (best_->terminal == Terminal::parachute && !timed_out_)
+        d.status = SearchStatus::infeasible;
+      mark_chosen();
+    } else {
+      // The guaranteed fallback: LI, then P, at the root, whatever the budget says.
+      fallback_ = true;
+      stop_ = false;
+      for (const auto& s : schemas_.schemas()) {
+        if (s->name() != "LI" && s->name() != "P") continue;
+        try_schema(*s, root, 0);
+        if (best_) break;
+      }
+      if (!best_) {
+        // P outside any schema set: deploy here.
+        Plan p;
+        p.terminal = Terminal::parachute;
+        p.severity = 4;
+        p.schemas = {"P"};
+        Step s;
+        s.kind = StepKind::deploy;
+        s.schema = "P";
+        s.label = "parachute";
+        s.position = root.state.position;
+        s.t_s = root.state.t_s;
+        s.soc_fraction = root.battery.soc_nominal;
+        s.soc_pessimistic = root.battery.soc_pessimistic;
+        s.emergency = true;
+        p.steps.push_back(s);
+        p.start = root.state.position;
+        p.start_t_s = root.state.t_s;
+        p.start_soc = root.state.soc_fraction;
+        p.validated = true;
+        best_ = p;
+      }
+      d.plan = *best_;
+      d.status = timed_out_ ? SearchStatus::timeout : SearchStatus::infeasible;
+      mark_chosen();
+    }
+    d.trace = std::move(trace_);
+    d.trace.expanded = evaluated_;
+    d.validator_rejections = validator_rejections_;
+    return d;
+  }
+
+ private:
+  bool out_of_budget() {
+    if (fallback_) return false;
+    if (evaluated_ >= options_.budget.max_nodes) return true;
+    if (options_.budget.now_s && options_.budget.now_s() >= options_.budget.deadline_s) return true;
+    return false;
+  }
+
+  void record_root() {
+    TraceNode n;
+    n.id = 0;
+    n.parent = 0;
+    n.schema = "root";
+    n.verdict = Verdict::accepted;
+    trace_.nodes.push_back(std::move(n));
+    next_id_ = 1;
+  }
+
+  std::size_t record(std::size_t parent, int depth, std::string_view schema,
+                     const std::map<std::string, std::string>& args) {
+    const std::size_t id = next_id_++;
+    if (trace_.nodes.size() < options_.trace_cap) {
+      TraceNode n;
+      n.id = id;
+      n.parent = parent;
+      n.depth = depth;
+      n.schema = std::string(schema);
+      n.args = args;
+      trace_.nodes.push_back(std::move(n));
+      index_.push_back(trace_.nodes.size() - 1);
+    } else {
+      trace_.truncated = true;
+      index_.push_back(kNotRecorded);
+    }
+    trace_.max_depth = std::max<std::size_t>(trace_.max_depth, static_cast<std::size_t>(depth));
+    return id;
+  }
+
+  TraceNode* node_of(std::size_t id) {
+    if (id == 0) return &trace_.nodes[0];
+    if (id - 1 >= index_.size() || index_[id - 1] == kNotRecorded) return nullptr;
+    return &trace_.nodes[index_[id - 1]];
+  }
+
+  void set_verdict(std::size_t id, Verdict v, std::optional<Rejection> r = std::nullopt) {
+    if (auto* n = node_of(id)) {
+      n->verdict = v;
+      n->rejection = std::move(r);
+    }
+  }
+
+  // Lower bound on any plan completing `outcome` from `node` (best mode's bound): true when it
+  // cannot beat the best plan so far.
+  bool cannot_beat(const Node& node, const Outcome& outcome) const {
+    if (!best_) return false;
+    const int rank = outcome.terminal ? static_cast<int>(*outcome.terminal) : 0;
+    const int goals = rank == 0 ? node.goals_lost + outcome.goals_lost : 0;
+    const int diag_ub = node_diagnoses(node) + (outcome.procedure ? 1 : 0) +
+                        static_cast<int>(outcome.health ? outcome.health->groups.size()
+                                                        : node.health.groups.size());
+    const int sev = node.severity + outcome.severity;
+    const int best_rank = static_cast<int>(best_->terminal);
+    auto lb = std::make_tuple(rank, goals, -diag_ub, sev);
+    auto bk = std::make_tuple(best_rank, best_rank == 0 ? best_->goals_lost : 0, -best_->diagnoses,
+                              best_->severity);
+    return lb > bk;
+  }
+
+  static int node_diagnoses(const Node& node) {
+    int n = 0;
+    for (const auto& [id, count] : node.state.procedures_flown) n += static_cast<int>(count);
+    return n;
+  }
+
+  // Requirements flowing backwards: after this step the aircraft must still be able to end
+  // the flight — reach the final waypoint or a landing site — on what its battery holds.
+  std::optional<Rejection> backward_check(const Node& node) const {
+    const auto& wps = problem_.mission.waypoints;
+    if (node.next >= wps.size()) return std::nullopt;  // `done` checks the landing reserve
+    const Position& p = node.state.position;
+    double d =
+        std::hypot(wps.back().position.east_m - p.east_m, wps.back().position.north_m - p.north_m);
+    for (const auto& s : sites_)
+      if (s.usable)
+        d = std::min(d, std::hypot(s.position.east_m - p.east_m, s.position.north_m - p.north_m));
+    const double v = effective_speed_mps(ctx_, node.caps, problem_.limits.max_speed_mps);
+    const double need =
+        problem_.energy.min_soc_for_distance(d, v) + problem_.limits.soc_landing_reserve;
+    if (node.battery.soc_pessimistic < need)
+      return Rejection{"energy_to_land",
+                       fmt::format("pessimistic state of charge {:.3f}, ending the flight from "
+                                   "here needs at least {:.3f}",
+                                   node.battery.soc_pessimistic, need),
+                       p, node.state.t_s};
+    return std::nullopt;
+  }
+
+  void expand(const Node& node, std::size_t parent_id) {
+    if (static_cast<std::size_t>(node.depth) >= max_depth_) return;
+    for (const auto& s : schemas_.schemas()) {
+      if (stop_) return;
+      if (s->root_only() && !node.root) continue;
+      try_schema(*s, node, parent_id);
+    }
+  }
+
+  void try_schema(const Schema& schema, const Node& node, std::size_t parent_id) {
+    schema.expand(ctx_, node, [&](Candidate&& c) -> bool {
+      if (stop_) return true;
+      if (out_of_budget()) {
+        timed_out_ = true;
+        stop_ = true;
+        return true;
+      }
+      ++evaluated_;
+      const std::size_t id = record(parent_id, node.depth + 1, schema.name(), c.args);
+      if (c.not_applicable) {
+        set_verdict(id, Verdict::not_applicable, c.not_applicable);
+        return false;
+      }
+      if (options_.mode == SearchMode::best && !fallback_ && cannot_beat(node, c.outcome)) {
+        set_verdict(id, Verdict::pruned,
+                    Rejection{"bound", "cannot beat the best plan so far", node.state.position,
+                              node.state.t_s});
+        return false;
+      }
+      auto pred = predict_forward(ctx_, node, c.outcome, schema.name());
+      if (c.outcome.terminal || !c.outcome.site.empty())
+        if (auto* n = node_of(id)) n->route = pred ? pred->polyline : std::vector<Position>{};
+      if (!pred) {
+        if (auto* n = node_of(id)) {
+          if (n->route.empty()) {
+            n->route.push_back(node.state.position);
+            for (const auto& a : c.outcome.actions)
+              if (a.kind == ActionKind::go_to) n->route.push_back(a.target);
+          }
+        }
+        set_verdict(id, Verdict::rejected, pred.error());
+        return false;
+      }
+      const std::size_t mark = path_steps_.size();
+      for (auto& st : pred->steps) path_steps_.push_back(std::move(st));
+      path_schemas_.push_back(std::string(schema.name()));
+      path_nodes_.push_back(id);
+      if (c.outcome.terminal) {
+        finish(*pred, c.outcome, id);
+      } else {
+        Node& next = pred->node;
+        next.caps = get_ac_capabilities(problem_.model, next.state, next.health);
+        if (auto r = backward_check(next)) {
+          set_verdict(id, Verdict::rejected, r);
+        } else {
+          set_verdict(id, Verdict::accepted);
+          expand(next, id);
+        }
+      }
+      path_steps_.resize(mark);
+      path_schemas_.pop_back();
+      path_nodes_.pop_back();
+      return stop_;
+    });
+  }
+
+  void finish(const Prediction& pred, const Outcome& outcome, std::size_t id) {
+    Plan p;
+    p.terminal = *outcome.terminal;
+    p.severity = pred.node.severity;
+    p.goals_lost = pred.node.goals_lost;
+    p.diagnoses = node_diagnoses(pred.node) - node_diagnoses(root_cache());
+    p.steps = path_steps_;
+    p.schemas = path_schemas_;
+    p.site = outcome.site;
+    p.route = outcome.route;
+    p.energy_margin = pred.node.battery.soc_pessimistic - problem_.limits.soc_landing_reserve;
+    p.duration_s = pred.node.state.t_s - problem_.state.t_s;
+    p.start = problem_.state.position;
+    p.start_t_s = problem_.state.t_s;
+    p.start_soc = problem_.state.soc_fraction;
+    if (options_.mode == SearchMode::best && best_ && !better(p, *best_)) {
+      set_verdict(id, Verdict::accepted);
+      return;
+    }
+    if (options_.checker && p.terminal != Terminal::parachute) {
+      auto violations = options_.checker(p);
+      if (!violations.empty()) {
+        ++validator_rejections_;
+        Rejection r = violations.front();
+        r.check = "validator:" + r.check;
+        set_verdict(id, Verdict::rejected, r);
+        return;
+      }
+    }
+    p.validated = options_.checker || p.terminal == Terminal::parachute ? true : false;
+    set_verdict(id, Verdict::accepted);
+    best_ = std::move(p);
+    best_nodes_ = path_nodes_;
+    if (options_.mode == SearchMode::first || fallback_) stop_ = true;
+  }
+
+  const Node& root_cache() {
+    if (!root_) root_ = root_node(problem_);
+    return *root_;
+  }
+
+  void mark_chosen() {
+    for (std::size_t id : best_nodes_) set_verdict(id, Verdict::chosen);
+  }
+
+  static constexpr std::size_t kNotRecorded = static_cast<std::size_t>(-1);
+
+  const Problem& problem_;
+  const Options& options_;
+  const SchemaSet& schemas_;
+  Context ctx_;
+  std::size_t max_depth_ = 0;
+  std::vector<LandingSiteInfo> sites_;
+  Trace trace_;
+  std::vector<std::size_t> index_;  // id - 1 → position in trace_.nodes
+  std::size_t next_id_ = 1;
+  std::vector<Step> path_steps_;
+  std::vector<std::string> path_schemas_;
+  std::vector<std::size_t> path_nodes_;
+  std::optional<Plan> best_;
+  std::vector<std::size_t> best_nodes_;
+  std::optional<Node> root_;
+  std::size_t evaluated_ = 0;
+  std::size_t validator_rejections_ = 0;
+  bool stop_ = false;
+  bool timed_out_ = false;
+  bool fallback_ = false;
+};
+
+}  // namespace
+
+Node root_node(const Problem& problem) {
+  Node n;
+  n.state = problem.state;
+  if (!std::isfinite(n.state.soc_fraction)) n.state.soc_fraction = 0;
+  n.state.soc_fraction = std::clamp(n.state.soc_fraction, 0.0, 1.0);
+  n.battery = {n.state.soc_fraction, n.state.soc_fraction};
+  n.health = problem.health;
+  n.caps = get_ac_capabilities(problem.model, n.state, n.health);
+  n.root = true;
+  n.exempt_volumes = problem.airspace.foreign_volumes_at(n.state.position, n.state.t_s);
+  return n;
+}
+
+Decision decide(const Problem& problem, const Options& options, const SchemaSet& schemas) {
+  Search search(problem, options, schemas);
+  return search.run();
+}
+
+Decision decide(const Problem& problem, const Options& options) {
+  static const SchemaSet kTable1 = table1_schemas();
+  return decide(problem, options, kTable1);
+}
+
+}  // namespace haven::planning
