@@ -1,1 +1,1 @@
-haven_add_module(sim DEPENDS core)
+haven_add_module(sim DEPENDS core prognostics)
