@@ -1,0 +1,1 @@
+haven_add_module(routing DEPENDS core LIBS Boost::headers fmt::fmt)

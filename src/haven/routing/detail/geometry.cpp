@@ -1,0 +1,112 @@
+#include "haven/routing/detail/geometry.hpp"
+
+namespace haven::routing::detail {
+
+Point closest_on_segment(const Point& p, const Point& a, const Point& b) {
+  const double dx = b.x() - a.x(), dy = b.y() - a.y();
+  const double len2 = dx * dx + dy * dy;
+  if (len2 <= 0.0) return a;
+  const double t = std::clamp(((p.x() - a.x()) * dx + (p.y() - a.y()) * dy) / len2, 0.0, 1.0);
+  return Point(a.x() + t * dx, a.y() + t * dy);
+}
+
+double distance_to_segment(const Point& p, const Point& a, const Point& b) {
+  return distance(p, closest_on_segment(p, a, b));
+}
+
+namespace {
+
+template <typename Ring, typename F>
+void for_each_edge(const Polygon& polygon, F&& f) {
+  auto ring_edges = [&](const auto& ring) {
+    for (std::size_t i = 0; i + 1 < ring.size(); ++i) f(ring[i], ring[i + 1]);
+  };
+  ring_edges(polygon.outer());
+  for (const auto& ring : polygon.inners()) ring_edges(ring);
+}
+
+template <typename RingT>
+bool ring_contains(const Point& p, const RingT& ring) {
+  bool in = false;
+  for (std::size_t i = 0, n = ring.size(); i + 1 < n; ++i) {
+    const Point& a = ring[i];
+    const Point& b = ring[i + 1];
+    if ((a.y() > p.y()) != (b.y() > p.y())) {
+      const double x = a.x() + (p.y() - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
+      if (p.x() < x) in = !in;
+    }
+  }
+  return in;
+}
+
+}  // namespace
+
+void crossing_params(const Point& a, const Point& b, const Polygon& polygon, Params& params) {
+  const double rx = b.x() - a.x(), ry = b.y() - a.y();
+  const double len2 = rx * rx + ry * ry;
+  if (len2 <= 0.0) return;
+  for_each_edge<void>(polygon, [&](const Point& c, const Point& d) {
+    const double sx = d.x() - c.x(), sy = d.y() - c.y();
+    const double denom = cross(rx, ry, sx, sy);
+    const double qx = c.x() - a.x(), qy = c.y() - a.y();
+    if (denom != 0.0) {
+      const double t = cross(qx, qy, sx, sy) / denom;
+      const double u = cross(qx, qy, rx, ry) / denom;
+      if (t > 0.0 && t < 1.0 && u >= 0.0 && u <= 1.0) params.push(t);
+    }
+    // A vertex on (or within kEpsM of) the segment: a touch, or an end of a collinear overlap.
+    if (distance_to_segment(c, a, b) <= kEpsM) {
+      const double t = (qx * rx + qy * ry) / len2;
+      if (t > 0.0 && t < 1.0) params.push(t);
+    }
+  });
+}
+
+bool inside_raw(const Point& p, const Polygon& polygon) {
+  if (!ring_contains(p, polygon.outer())) return false;
+  for (const auto& ring : polygon.inners())
+    if (ring_contains(p, ring)) return false;
+  return true;
+}
+
+double distance_to_boundary(const Point& p, const Polygon& polygon) {
+  double best = std::numeric_limits<double>::infinity();
+  for_each_edge<void>(polygon, [&](const Point& c, const Point& d) {
+    best = std::min(best, distance_to_segment(p, c, d));
+  });
+  return best;
+}
+
+bool strictly_inside(const Point& p, const Polygon& polygon) {
+  return inside_raw(p, polygon) && distance_to_boundary(p, polygon) > kEpsM;
+}
+
+bool inside_or_on(const Point& p, const Polygon& polygon) {
+  return inside_raw(p, polygon) || distance_to_boundary(p, polygon) <= kEpsM;
+}
+
+bool segment_enters_interior(const Point& a, const Point& b, const Polygon& polygon) {
+  if (polygon.outer().size() < 4) return false;
+  Box box;
+  bg::envelope(polygon, box);
+  if (std::max(a.x(), b.x()) < box.min_corner().x() ||
+      std::min(a.x(), b.x()) > box.max_corner().x() ||
+      std::max(a.y(), b.y()) < box.min_corner().y() ||
+      std::min(a.y(), b.y()) > box.max_corner().y())
+    return false;
+  Params params;
+  params.push(0.0);
+  params.push(1.0);
+  crossing_params(a, b, polygon, params);
+  params.sort();
+  for (std::size_t k = 0; k + 1 < params.size(); ++k) {
+    const double t0 = params[k], t1 = params[k + 1];
+    if (t1 - t0 <= 0.0) continue;
+    const double tm = 0.5 * (t0 + t1);
+    const Point m(a.x() + tm * (b.x() - a.x()), a.y() + tm * (b.y() - a.y()));
+    if (strictly_inside(m, polygon)) return true;
+  }
+  return false;
+}
+
+}  // namespace haven::routing::detail

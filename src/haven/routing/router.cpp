@@ -1,0 +1,697 @@
+#include "haven/routing/router.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <queue>
+#include <utility>
+
+#include <boost/geometry/algorithms/point_on_surface.hpp>
+#include <boost/geometry/geometries/multi_polygon.hpp>
+#include <boost/geometry/geometries/segment.hpp>
+#include <boost/geometry/index/rtree.hpp>
+#include <fmt/format.h>
+
+#include "haven/routing/detail/geometry.hpp"
+
+namespace haven::routing {
+
+namespace bgi = boost::geometry::index;
+using detail::cross;
+using detail::distance;
+using detail::kEpsM;
+
+std::string_view to_string(RouteStatus status) {
+  switch (status) {
+    case RouteStatus::found: return "found";
+    case RouteStatus::start_blocked: return "start_blocked";
+    case RouteStatus::goal_blocked: return "goal_blocked";
+    case RouteStatus::no_path: return "no_path";
+    case RouteStatus::invalid_input: return "invalid_input";
+  }
+  return "unknown";
+}
+
+bool segment_enters_interior(const Point& a, const Point& b, const Polygon& polygon) {
+  return detail::segment_enters_interior(a, b, polygon);
+}
+bool strictly_inside(const Point& p, const Polygon& polygon) {
+  return detail::strictly_inside(p, polygon);
+}
+
+namespace {
+
+using MultiPolygon = bg::model::multi_polygon<Polygon>;
+using Segment2 = bg::model::segment<Point>;
+using IndexValue = std::pair<Box, std::uint32_t>;
+using Rtree = bgi::rtree<IndexValue, bgi::quadratic<16>>;
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+bool finite(const Point& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
+
+bool finite(const Polygon& polygon) {
+  for (const Point& p : polygon.outer())
+    if (!finite(p)) return false;
+  for (const auto& ring : polygon.inners())
+    for (const Point& p : ring)
+      if (!finite(p)) return false;
+  return true;
+}
+
+Polygon rectangle_around_segment(Point a, Point b, double margin_m) {
+  // The Minkowski sum of a segment and a disk is inside this rectangle: flat ends one margin
+  // beyond each endpoint, half-width one margin.
+  double dx = b.x() - a.x();
+  double dy = b.y() - a.y();
+  double len = std::hypot(dx, dy);
+  if (len <= 0.0) {
+    dx = 1.0;
+    dy = 0.0;
+    len = 1.0;
+  }
+  const double ux = dx / len * margin_m, uy = dy / len * margin_m;
+  const double nx = -uy, ny = ux;
+  Polygon out;
+  auto& r = out.outer();
+  r.push_back(Point(a.x() - ux + nx, a.y() - uy + ny));
+  r.push_back(Point(b.x() + ux + nx, b.y() + uy + ny));
+  r.push_back(Point(b.x() + ux - nx, b.y() + uy - ny));
+  r.push_back(Point(a.x() - ux - nx, a.y() - uy - ny));
+  r.push_back(r.front());
+  bg::correct(out);
+  return out;
+}
+
+// The two points of a degenerate (area-free) point set that are farthest apart.
+std::pair<Point, Point> extent(const Polygon& polygon) {
+  const auto& ring = polygon.outer();
+  std::pair<Point, Point> best{ring.front(), ring.front()};
+  double best_d = -1.0;
+  for (const Point& p : ring)
+    for (const Point& q : ring)
+      if (const double d = distance(p, q); d > best_d) {
+        best_d = d;
+        best = {p, q};
+      }
+  return best;
+}
+
+// Grows one keep-out by the margin (see the header's contract).
+Polygon grow(const Polygon& input, double margin_m, double miter_limit) {
+  Polygon polygon = input;
+  bg::correct(polygon);
+  if (polygon.outer().size() < 2) {
+    if (polygon.outer().empty() || margin_m <= 0.0) return {};
+    return rectangle_around_segment(polygon.outer().front(), polygon.outer().front(), margin_m);
+  }
+  const double area = std::abs(bg::area(polygon));
+  Box box;
+  bg::envelope(polygon, box);
+  const double scale = std::max(box.max_corner().x() - box.min_corner().x(),
+                                box.max_corner().y() - box.min_corner().y());
+  if (area <= 1e-12 * std::max(scale * scale, 1.0)) {
+    if (margin_m <= 0.0) return {};  // no interior: nothing can enter it
+    const auto [a, b] = extent(polygon);
+    return rectangle_around_segment(a, b, margin_m);
+  }
+  if (!bg::is_valid(polygon)) {
+    Polygon hull;
+    bg::convex_hull(polygon.outer(), hull);
+    bg::correct(hull);
+    polygon = hull;
+  }
+  if (margin_m <= 0.0) return polygon;
+  MultiPolygon grown;
+  bg::buffer(polygon, grown, bg::strategy::buffer::distance_symmetric<double>(margin_m),
+             bg::strategy::buffer::side_straight(),
+             bg::strategy::buffer::join_miter(std::max(miter_limit, 1.0)),
+             bg::strategy::buffer::end_flat(), bg::strategy::buffer::point_square());
+  if (grown.size() == 1) return grown.front();
+  // Unexpected from Boost for one valid polygon; fall back to the hull of everything, grown as a
+  // rectangle-safe box: conservative.
+  Polygon hull;
+  if (grown.empty()) {
+    bg::convex_hull(polygon.outer(), hull);
+  } else {
+    bg::convex_hull(grown, hull);
+  }
+  bg::correct(hull);
+  return hull;
+}
+
+struct Vertex {
+  Point p;
+  Point prev;
+  Point next;
+  std::uint32_t shape = 0;
+  bool candidate = false;  // convex from the free side: may be a bend of a shortest path
+};
+
+struct Shape {
+  Polygon polygon;
+  Box box;
+  bool inclusion = false;
+  std::uint32_t v_begin = 0;
+  std::uint32_t v_end = 0;
+  Point inner;  // a point strictly inside (winding-number homotopy test)
+  bool has_inner = false;
+};
+
+}  // namespace
+
+struct Router::Impl {
+  Scene scene;
+  RouterOptions options;
+  std::vector<Polygon> grown;
+  std::optional<Polygon> grown_inclusion;
+  std::vector<Shape> shapes;  // [0, n): keep-outs; then inclusion parts
+  std::size_t keep_out_count = 0;
+  std::vector<Vertex> vertices;
+  Rtree index;  // keep-out shapes
+
+  void add_vertices(std::uint32_t shape_index);
+  std::vector<std::uint32_t> containing(const Point& p) const;
+  bool outside_inclusion(const Point& p) const;
+  bool inside_inclusion_or_on(const Point& p) const;
+  bool segment_leaves_inclusion(const Point& a, const Point& b) const;
+  // Keep-outs (shape indices) whose interior segment ab enters.
+  void entered(const Point& a, const Point& b, std::vector<std::uint32_t>& out) const;
+
+  struct Search {
+    bool found = false;
+    std::vector<std::uint32_t> nodes;  // vertex ids, kNone for start/goal
+    std::vector<Point> points;
+    double length_m = 0.0;
+    std::size_t considered = 0;
+  };
+  Search shortest(const Point& s, const Point& g, const std::vector<char>& blocked) const;
+  Search astar(const Point& s, const Point& g, const std::vector<char>& in_set,
+               const std::vector<std::uint32_t>& set_list, const std::vector<char>& blocked) const;
+  bool visible(const Point& a, const Point& b, const std::vector<char>& in_set) const;
+  int winding(const std::vector<Point>& loop, const Point& p) const;
+  bool same_homotopy(const std::vector<Point>& a, const std::vector<Point>& b) const;
+};
+
+void Router::Impl::add_vertices(std::uint32_t shape_index) {
+  Shape& shape = shapes[shape_index];
+  shape.v_begin = static_cast<std::uint32_t>(vertices.size());
+  auto add_ring = [&](const auto& ring, bool free_inside) {
+    // Closed ring: the last point repeats the first.
+    const std::size_t n = ring.size() >= 1 ? ring.size() - 1 : 0;
+    if (n < 3) return;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Point& p = ring[(i + n - 1) % n];
+      const Point& v = ring[i];
+      const Point& q = ring[(i + 1) % n];
+      // Boost rings: outer clockwise (interior on the right), inner counter-clockwise. A right
+      // turn on a clockwise outer ring is a convex corner of the region.
+      const double turn = cross(v.x() - p.x(), v.y() - p.y(), q.x() - v.x(), q.y() - v.y());
+      bool candidate = false;
+      if (free_inside)
+        candidate = turn > 0.0;  // reflex corner of the region = convex from free side
+      else
+        candidate = turn < 0.0;
+      vertices.push_back({v, p, q, shape_index, candidate});
+    }
+  };
+  const bool inclusion = shape.inclusion;
+  add_ring(shape.polygon.outer(), inclusion);
+  // Holes: inner rings run the other way; a hole of a keep-out is free space (free inside the
+  // ring) and a hole of the inclusion is an obstacle.
+  for (const auto& ring : shape.polygon.inners()) add_ring(ring, inclusion);
+  shape.v_end = static_cast<std::uint32_t>(vertices.size());
+}
+
+std::vector<std::uint32_t> Router::Impl::containing(const Point& p) const {
+  std::vector<std::uint32_t> out;
+  std::vector<IndexValue> hits;
+  index.query(bgi::intersects(p), std::back_inserter(hits));
+  for (const auto& [box, i] : hits)
+    if (detail::strictly_inside(p, shapes[i].polygon)) out.push_back(i);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+bool Router::Impl::inside_inclusion_or_on(const Point& p) const {
+  for (std::size_t i = keep_out_count; i < shapes.size(); ++i)
+    if (detail::inside_or_on(p, shapes[i].polygon)) return true;
+  return false;
+}
+
+bool Router::Impl::outside_inclusion(const Point& p) const {
+  if (!scene.inclusion) return false;
+  return !inside_inclusion_or_on(p);
+}
+
+bool Router::Impl::segment_leaves_inclusion(const Point& a, const Point& b) const {
+  if (!scene.inclusion) return false;
+  detail::Params params;
+  params.push(0.0);
+  params.push(1.0);
+  for (std::size_t i = keep_out_count; i < shapes.size(); ++i)
+    detail::crossing_params(a, b, shapes[i].polygon, params);
+  params.sort();
+  for (std::size_t k = 0; k + 1 < params.size(); ++k) {
+    const double t0 = params[k], t1 = params[k + 1];
+    if (t1 - t0 <= 0.0) continue;
+    const double tm = 0.5 * (t0 + t1);
+    const Point m(a.x() + tm * (b.x() - a.x()), a.y() + tm * (b.y() - a.y()));
+    if (!inside_inclusion_or_on(m)) return true;
+  }
+  return false;
+}
+
+void Router::Impl::entered(const Point& a, const Point& b, std::vector<std::uint32_t>& out) const {
+  std::vector<IndexValue> hits;
+  index.query(bgi::intersects(Segment2(a, b)), std::back_inserter(hits));
+  for (const auto& [box, i] : hits)
+    if (detail::segment_enters_interior(a, b, shapes[i].polygon)) out.push_back(i);
+}
+
+bool Router::Impl::visible(const Point& a, const Point& b, const std::vector<char>& in_set) const {
+  const Segment2 segment(a, b);
+  for (auto it = index.qbegin(bgi::intersects(segment)); it != index.qend(); ++it)
+    if (in_set[it->second] && detail::segment_enters_interior(a, b, shapes[it->second].polygon))
+      return false;
+  return !segment_leaves_inclusion(a, b);
+}
+
+namespace {
+// Whether leaving vertex v towards w keeps v's two neighbours on one side of the line (v, w):
+// a bend of a shortest path is only ever at such a tangent (the reduced visibility graph).
+bool tangent(const Vertex& v, const Point& w) {
+  const double dx = w.x() - v.p.x(), dy = w.y() - v.p.y();
+  const double sp = cross(dx, dy, v.prev.x() - v.p.x(), v.prev.y() - v.p.y());
+  const double sn = cross(dx, dy, v.next.x() - v.p.x(), v.next.y() - v.p.y());
+  // A tolerance relative to the lengths keeps collinear neighbours acceptable.
+  const double tol = 1e-12 * (std::abs(dx) + std::abs(dy) + 1.0) *
+                     (std::abs(v.prev.x() - v.p.x()) + std::abs(v.prev.y() - v.p.y()) +
+                      std::abs(v.next.x() - v.p.x()) + std::abs(v.next.y() - v.p.y()) + 1.0);
+  return !(sp > tol && sn < -tol) && !(sp < -tol && sn > tol);
+}
+
+struct Entry {
+  double f;
+  double g;
+  std::uint32_t node;
+  std::uint32_t parent;
+  bool operator>(const Entry& o) const {
+    if (f != o.f) return f > o.f;
+    if (node != o.node) return node > o.node;
+    return parent > o.parent;
+  }
+};
+}  // namespace
+
+Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
+                                         const std::vector<char>& in_set,
+                                         const std::vector<std::uint32_t>& set_list,
+                                         const std::vector<char>& blocked) const {
+  // Nodes: 0 = start, 1 = goal, 2.. = the usable candidate vertices of the working set.
+  std::vector<std::uint32_t> ids;  // node -> vertex id
+  ids.push_back(kNone);
+  ids.push_back(kNone);
+  auto add_shape = [&](std::uint32_t si) {
+    const Shape& shape = shapes[si];
+    for (std::uint32_t v = shape.v_begin; v < shape.v_end; ++v) {
+      const Vertex& vx = vertices[v];
+      if (!vx.candidate || blocked[v]) continue;
+      // Usable only if not strictly inside another shape of the working set.
+      bool inside = false;
+      for (std::uint32_t other : set_list)
+        if (other != si && bg::covered_by(vx.p, shapes[other].box) &&
+            detail::strictly_inside(vx.p, shapes[other].polygon)) {
+          inside = true;
+          break;
+        }
+      if (!inside && outside_inclusion(vx.p)) inside = true;
+      if (!inside) ids.push_back(v);
+    }
+  };
+  for (std::uint32_t si : set_list) add_shape(si);
+  for (std::size_t si = keep_out_count; si < shapes.size(); ++si)
+    add_shape(static_cast<std::uint32_t>(si));
+
+  const std::size_t n = ids.size();
+  auto point_of = [&](std::uint32_t node) -> const Point& {
+    return node == 0 ? s : node == 1 ? g : vertices[ids[node]].p;
+  };
+  std::vector<double> best(n, kInf);
+  std::vector<std::uint32_t> parent(n, kNone);
+  std::vector<char> closed(n, 0);
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
+  open.push({distance(s, g), 0.0, 0, kNone});
+  Search out;
+  while (!open.empty()) {
+    const Entry e = open.top();
+    open.pop();
+    if (closed[e.node]) continue;
+    if (e.parent != kNone) {
+      const Point& a = point_of(e.parent);
+      const Point& b = point_of(e.node);
+      if (!visible(a, b, in_set)) continue;
+    }
+    closed[e.node] = 1;
+    best[e.node] = e.g;
+    parent[e.node] = e.parent;
+    if (e.node == 1) break;
+    const Point& u = point_of(e.node);
+    const Vertex* uv = e.node >= 2 ? &vertices[ids[e.node]] : nullptr;
+    for (std::uint32_t w = 1; w < n; ++w) {
+      if (closed[w] || w == e.node) continue;
+      const Point& wp = point_of(w);
+      if (uv && !tangent(*uv, wp)) continue;
+      if (w >= 2 && !tangent(vertices[ids[w]], u)) continue;
+      const double gw = e.g + distance(u, wp);
+      open.push({gw + distance(wp, g), gw, w, e.node});
+    }
+  }
+  out.considered = n;
+  if (!closed[1]) return out;
+  out.found = true;
+  out.length_m = best[1];
+  std::vector<std::uint32_t> chain;
+  for (std::uint32_t v = 1; v != kNone; v = parent[v]) chain.push_back(v);
+  std::reverse(chain.begin(), chain.end());
+  for (std::uint32_t node : chain) {
+    out.nodes.push_back(ids[node]);
+    out.points.push_back(point_of(node));
+  }
+  return out;
+}
+
+Router::Impl::Search Router::Impl::shortest(const Point& s, const Point& g,
+                                            const std::vector<char>& blocked) const {
+  std::vector<char> in_set(shapes.size(), 0);
+  std::vector<std::uint32_t> set_list;
+  std::vector<std::uint32_t> hit;
+  entered(s, g, hit);
+  for (;;) {
+    bool added = false;
+    for (std::uint32_t i : hit)
+      if (!in_set[i]) {
+        in_set[i] = 1;
+        set_list.push_back(i);
+        added = true;
+      }
+    std::sort(set_list.begin(), set_list.end());
+    Search result = astar(s, g, in_set, set_list, blocked);
+    result.considered = set_list.size();
+    if (!result.found) return result;
+    hit.clear();
+    for (std::size_t k = 0; k + 1 < result.points.size(); ++k)
+      entered(result.points[k], result.points[k + 1], hit);
+    bool fresh = false;
+    for (std::uint32_t i : hit) fresh = fresh || !in_set[i];
+    if (!fresh) return result;
+    (void)added;
+  }
+}
+
+int Router::Impl::winding(const std::vector<Point>& loop, const Point& p) const {
+  int wn = 0;
+  for (std::size_t i = 0; i + 1 < loop.size(); ++i) {
+    const Point& a = loop[i];
+    const Point& b = loop[i + 1];
+    const double side = cross(b.x() - a.x(), b.y() - a.y(), p.x() - a.x(), p.y() - a.y());
+    if (a.y() <= p.y()) {
+      if (b.y() > p.y() && side > 0) ++wn;
+    } else if (b.y() <= p.y() && side < 0) {
+      --wn;
+    }
+  }
+  return wn;
+}
+
+bool Router::Impl::same_homotopy(const std::vector<Point>& a, const std::vector<Point>& b) const {
+  std::vector<Point> loop = a;
+  loop.insert(loop.end(), b.rbegin(), b.rend());
+  Box box;
+  bg::envelope(bg::model::linestring<Point>(loop.begin(), loop.end()), box);
+  std::vector<IndexValue> hits;
+  index.query(bgi::intersects(box), std::back_inserter(hits));
+  for (const auto& [bx, i] : hits)
+    if (shapes[i].has_inner && winding(loop, shapes[i].inner) != 0) return false;
+  // Obstacles inside the inclusion area (its holes) count as well.
+  for (std::size_t i = keep_out_count; i < shapes.size(); ++i)
+    for (const auto& ring : shapes[i].polygon.inners()) {
+      Polygon hole;
+      hole.outer().assign(ring.begin(), ring.end());
+      bg::correct(hole);
+      Point inner;
+      bg::point_on_surface(hole, inner);
+      if (winding(loop, inner) != 0) return false;
+    }
+  return true;
+}
+
+Router::Router(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Router::Router(Router&&) noexcept = default;
+Router& Router::operator=(Router&&) noexcept = default;
+Router::~Router() = default;
+
+const std::vector<Polygon>& Router::grown_keep_outs() const { return impl_->grown; }
+const std::optional<Polygon>& Router::grown_inclusion() const { return impl_->grown_inclusion; }
+const Scene& Router::scene() const { return impl_->scene; }
+const RouterOptions& Router::options() const { return impl_->options; }
+
+core::Result<Router> Router::build(const Scene& scene, const RouterOptions& options) {
+  if (!std::isfinite(options.margin_m) || options.margin_m < 0.0)
+    return core::fail(
+        core::ErrorKind::usage,
+        fmt::format("routing margin must be a finite number >= 0, got {}", options.margin_m));
+  for (const KeepOut& k : scene.keep_outs)
+    if (!finite(k.area))
+      return core::fail(core::ErrorKind::usage,
+                        fmt::format("keep-out '{}' has a non-finite coordinate", k.id));
+  if (scene.inclusion && !finite(*scene.inclusion))
+    return core::fail(core::ErrorKind::usage, "the inclusion area has a non-finite coordinate");
+
+  auto impl = std::make_unique<Impl>();
+  impl->scene = scene;
+  impl->options = options;
+  const double margin = options.margin_m;
+  impl->keep_out_count = scene.keep_outs.size();
+  impl->grown.reserve(scene.keep_outs.size());
+  std::vector<IndexValue> values;
+  for (std::size_t i = 0; i < scene.keep_outs.size(); ++i) {
+    Polygon grown = grow(scene.keep_outs[i].area, margin, options.miter_limit);
+    impl->grown.push_back(grown);
+    Shape shape;
+    shape.polygon = std::move(grown);
+    if (!shape.polygon.outer().empty()) {
+      bg::envelope(shape.polygon, shape.box);
+      Point inner;
+      bg::point_on_surface(shape.polygon, inner);
+      shape.inner = inner;
+      shape.has_inner = detail::strictly_inside(inner, shape.polygon);
+      values.emplace_back(shape.box, static_cast<std::uint32_t>(i));
+    }
+    impl->shapes.push_back(std::move(shape));
+  }
+  if (scene.inclusion) {
+    Polygon inclusion = *scene.inclusion;
+    bg::correct(inclusion);
+    if (!bg::is_valid(inclusion)) {
+      Polygon hull;
+      bg::convex_hull(inclusion.outer(), hull);
+      bg::correct(hull);
+      inclusion = hull;
+    }
+    MultiPolygon parts;
+    if (margin > 0.0) {
+      bg::buffer(inclusion, parts, bg::strategy::buffer::distance_symmetric<double>(-margin),
+                 bg::strategy::buffer::side_straight(),
+                 bg::strategy::buffer::join_miter(std::max(options.miter_limit, 1.0)),
+                 bg::strategy::buffer::end_flat(), bg::strategy::buffer::point_square());
+    } else if (std::abs(bg::area(inclusion)) > 0.0) {
+      parts.push_back(inclusion);
+    }
+    impl->grown_inclusion = parts.empty() ? Polygon{} : parts.front();
+    for (Polygon& part : parts) {
+      Shape shape;
+      shape.polygon = std::move(part);
+      shape.inclusion = true;
+      bg::envelope(shape.polygon, shape.box);
+      impl->shapes.push_back(std::move(shape));
+    }
+  }
+  impl->index = Rtree(values.begin(), values.end());
+  for (std::size_t i = 0; i < impl->shapes.size(); ++i)
+    impl->add_vertices(static_cast<std::uint32_t>(i));
+  return Router(std::move(impl));
+}
+
+RouteResult Router::route(Point from, Point to, std::size_t alternatives) const {
+  const Impl& m = *impl_;
+  RouteResult result;
+  if (!finite(from) || !finite(to)) {
+    result.status = RouteStatus::invalid_input;
+    result.reason = "start or goal has a non-finite coordinate";
+    return result;
+  }
+  auto names = [&](const std::vector<std::uint32_t>& shapes) {
+    std::vector<std::string> out;
+    for (std::uint32_t i : shapes) out.push_back(m.scene.keep_outs[i].id);
+    return out;
+  };
+  // The goal: never inside a keep-out or outside the inclusion.
+  if (auto in = m.containing(to); !in.empty()) {
+    result.status = RouteStatus::goal_blocked;
+    result.reason = fmt::format("goal is inside keep-out '{}' (grown by {} m)",
+                                m.scene.keep_outs[in.front()].id, m.options.margin_m);
+    return result;
+  }
+  if (m.outside_inclusion(to)) {
+    result.status = RouteStatus::goal_blocked;
+    result.reason = fmt::format("goal is outside the inclusion area '{}' (shrunk by {} m)",
+                                m.scene.inclusion_id, m.options.margin_m);
+    return result;
+  }
+  // The start: leave by the shortest straight way out when it is inside.
+  Point start = from;
+  std::vector<std::uint32_t> inside = m.containing(from);
+  const bool outside = m.outside_inclusion(from);
+  bool exit_leg = false;
+  if (!inside.empty() || outside) {
+    const std::string where =
+        !inside.empty() ? fmt::format("inside keep-out '{}'", m.scene.keep_outs[inside.front()].id)
+                        : fmt::format("outside the inclusion area '{}'", m.scene.inclusion_id);
+    if (m.options.start_policy == StartPolicy::reject) {
+      result.status = RouteStatus::start_blocked;
+      result.reason = fmt::format("start is {}", where);
+      return result;
+    }
+    std::vector<std::pair<double, Point>> candidates;
+    auto add_ring_candidates = [&](const auto& ring) {
+      for (std::size_t k = 0; k + 1 < ring.size(); ++k) {
+        candidates.emplace_back(0.0, detail::closest_on_segment(from, ring[k], ring[k + 1]));
+        candidates.emplace_back(0.0, ring[k]);
+      }
+    };
+    auto add_shape = [&](const Shape& shape) {
+      add_ring_candidates(shape.polygon.outer());
+      for (const auto& ring : shape.polygon.inners()) add_ring_candidates(ring);
+    };
+    for (std::uint32_t i : inside) add_shape(m.shapes[i]);
+    if (outside)
+      for (std::size_t i = m.keep_out_count; i < m.shapes.size(); ++i) add_shape(m.shapes[i]);
+    for (auto& [d, p] : candidates) d = distance(from, p);
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    bool found = false;
+    for (const auto& [d, q] : candidates) {
+      if (!m.containing(q).empty() || m.outside_inclusion(q)) continue;
+      std::vector<std::uint32_t> hit;
+      m.entered(from, q, hit);
+      bool legal = true;
+      for (std::uint32_t h : hit)
+        if (!std::binary_search(inside.begin(), inside.end(), h)) legal = false;
+      if (!outside && m.segment_leaves_inclusion(from, q)) legal = false;
+      if (legal) {
+        start = q;
+        found = true;
+        break;
+      }
+    }
+    if (!found) {
+      result.status = RouteStatus::start_blocked;
+      result.reason = fmt::format("start is {} and has no straight way out", where);
+      return result;
+    }
+    exit_leg = true;
+  }
+
+  auto finish = [&](const Impl::Search& search) {
+    Route route;
+    if (exit_leg) {
+      route.points.push_back(from);
+      route.exit_leg = true;
+      route.exited = names(inside);
+    }
+    for (const Point& p : search.points)
+      if (route.points.empty() ||
+          !(route.points.back().x() == p.x() && route.points.back().y() == p.y()))
+        route.points.push_back(p);
+    if (route.points.size() == 1) route.points.push_back(route.points.front());
+    for (std::size_t k = 0; k + 1 < route.points.size(); ++k)
+      route.length_m += distance(route.points[k], route.points[k + 1]);
+    for (std::uint32_t v : search.nodes)
+      if (v != kNone && m.vertices[v].shape < m.keep_out_count)
+        route.wrapped.push_back(m.vertices[v].shape);
+    std::sort(route.wrapped.begin(), route.wrapped.end());
+    route.wrapped.erase(std::unique(route.wrapped.begin(), route.wrapped.end()),
+                        route.wrapped.end());
+    return route;
+  };
+
+  std::vector<char> none(m.vertices.size(), 0);
+  Impl::Search best = m.shortest(start, to, none);
+  result.searches = 1;
+  result.polygons_considered = best.considered;
+  if (!best.found) {
+    result.status = RouteStatus::no_path;
+    result.reason = fmt::format("no path: start and goal are separated by keep-outs (margin {} m)",
+                                m.options.margin_m);
+    return result;
+  }
+  result.status = RouteStatus::found;
+  result.routes.push_back(finish(best));
+
+  if (alternatives == 0) return result;
+  // Alternatives: block, one wrapped keep-out at a time, the vertices at which a route bends
+  // around it; keep candidates homotopy-distinct from every accepted route.
+  struct Candidate {
+    Impl::Search search;
+    std::vector<char> blocked;
+  };
+  std::vector<Candidate> pool;
+  std::vector<std::vector<char>> tried;
+  std::vector<Impl::Search> accepted_searches{best};
+  const std::size_t budget = 4 * (alternatives + 1) + 4;
+  auto expand = [&](const Impl::Search& search, const std::vector<char>& blocked) {
+    std::vector<std::uint32_t> shapes_bent;
+    for (std::uint32_t v : search.nodes)
+      if (v != kNone) shapes_bent.push_back(m.vertices[v].shape);
+    std::sort(shapes_bent.begin(), shapes_bent.end());
+    shapes_bent.erase(std::unique(shapes_bent.begin(), shapes_bent.end()), shapes_bent.end());
+    for (std::uint32_t shape : shapes_bent) {
+      if (result.searches >= budget) return;
+      std::vector<char> next = blocked;
+      for (std::uint32_t v : search.nodes)
+        if (v != kNone && m.vertices[v].shape == shape) next[v] = 1;
+      if (std::find(tried.begin(), tried.end(), next) != tried.end()) continue;
+      tried.push_back(next);
+      Impl::Search s = m.shortest(start, to, next);
+      ++result.searches;
+      result.polygons_considered = std::max(result.polygons_considered, s.considered);
+      if (s.found) pool.push_back({std::move(s), std::move(next)});
+    }
+  };
+  expand(best, none);
+  while (result.routes.size() < alternatives + 1 && !pool.empty()) {
+    auto it =
+        std::min_element(pool.begin(), pool.end(), [](const Candidate& a, const Candidate& b) {
+          return a.search.length_m < b.search.length_m;
+        });
+    Candidate c = std::move(*it);
+    pool.erase(it);
+    bool distinct = true;
+    for (const Impl::Search& a : accepted_searches)
+      if (m.same_homotopy(a.points, c.search.points)) {
+        distinct = false;
+        break;
+      }
+    if (distinct) {
+      result.routes.push_back(finish(c.search));
+      accepted_searches.push_back(c.search);
+    }
+    expand(c.search, c.blocked);
+  }
+  return result;
+}
+
+}  // namespace haven::routing
