@@ -23,7 +23,8 @@ std::size_t CompiledModel::test_index(const std::string& id) const {
   return find_index(tests, id, [](const TestInfo& t) -> const std::string& { return t.id; });
 }
 std::size_t CompiledModel::function_index(const std::string& id) const {
-  return find_index(functions, id, [](const FunctionInfo& f) -> const std::string& { return f.id; });
+  return find_index(functions, id,
+                    [](const FunctionInfo& f) -> const std::string& { return f.id; });
 }
 
 }  // namespace haven::fml

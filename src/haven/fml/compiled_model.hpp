@@ -37,21 +37,21 @@ struct Variable {
 };
 
 struct ComponentInfo {
-  std::string id;                  // dotted path
-  std::size_t parent = kNone;      // index into components, kNone at top level
+  std::string id;              // dotted path
+  std::size_t parent = kNone;  // index into components, kNone at top level
 };
 
 struct FaultInfo {
-  std::string id;                  // dotted path: component path + "." + local id
-  std::size_t component = kNone;   // index into components
-  std::optional<double> prior;     // probability, when the model gives one
+  std::string id;                 // dotted path: component path + "." + local id
+  std::size_t component = kNone;  // index into components
+  std::optional<double> prior;    // probability, when the model gives one
 };
 
 struct TestInfo {
-  std::string id;                  // dotted path
+  std::string id;  // dotted path
   std::size_t component = kNone;
-  bool active = false;             // an active-diagnosis ("AD") test
-  bool latching = false;           // a FAIL stays until cleared
+  bool active = false;    // an active-diagnosis ("AD") test
+  bool latching = false;  // a FAIL stays until cleared
 };
 
 enum class Gate { all, any };
@@ -59,8 +59,8 @@ enum class Gate { all, any };
 struct FunctionInfo {
   std::string id;
   Gate gate = Gate::all;
-  std::vector<std::size_t> children;          // indices into functions
-  std::vector<std::size_t> implemented_by;    // indices into components (leaves)
+  std::vector<std::size_t> children;        // indices into functions
+  std::vector<std::size_t> implemented_by;  // indices into components (leaves)
   std::size_t parent = kNone;
 };
 
@@ -74,52 +74,52 @@ struct AlarmWindow {
 
 struct ModeMatrix {
   std::string mode;
-  std::vector<bool> observable;          // per test
-  std::vector<core::Bitset> cover;       // per test: faults it detects in this mode
-  std::vector<AlarmWindow> windows;      // one per (test, fault) with cover bit set
+  std::vector<bool> observable;      // per test
+  std::vector<core::Bitset> cover;   // per test: faults it detects in this mode
+  std::vector<AlarmWindow> windows;  // one per (test, fault) with cover bit set
 };
 
 struct Requirements {
-  std::vector<std::size_t> modes;        // indices into modes; empty = any mode
-  std::map<std::string, Range> variables;  // e.g. alt_agl_m ≥ 2, ground_speed_mps ≤ 1
+  std::vector<std::size_t> modes;              // indices into modes; empty = any mode
+  std::map<std::string, Range> variables;      // e.g. alt_agl_m ≥ 2, ground_speed_mps ≤ 1
   std::optional<std::string> at_waypoint_tag;  // e.g. "ad_allowed"
 };
 
 // The maneuver an active-diagnosis procedure flies; the executive knows how to fly each.
 struct Maneuver {
-  double climb_m = 0;   // climb by this much, then come back
-  double hold_s = 0;    // hold at the top
+  double climb_m = 0;  // climb by this much, then come back
+  double hold_s = 0;   // hold at the top
 };
 
 struct Procedure {
   std::string id;
   Maneuver maneuver;
   double duration_s = 0;
-  std::vector<std::size_t> enables;      // indices into tests (all active tests)
-  Requirements conditions;  // FML key `requires`
+  std::vector<std::size_t> enables;  // indices into tests (all active tests)
+  Requirements conditions;           // FML key `requires`
   double cost = 1;
-  std::uint32_t max_uses = 0;            // 0 = unlimited
+  std::uint32_t max_uses = 0;  // 0 = unlimited
 };
 
 struct Refinement {
-  std::vector<std::size_t> group;        // indices into faults
+  std::vector<std::size_t> group;  // indices into faults
   std::vector<Procedure> procedures;
 };
 
 struct Impact {
-  std::vector<std::size_t> faults;       // the ambiguity group (indices into faults)
-  std::vector<std::size_t> lost;         // indices into functions
+  std::vector<std::size_t> faults;  // the ambiguity group (indices into faults)
+  std::vector<std::size_t> lost;    // indices into functions
   std::vector<std::size_t> degraded;
-  std::map<std::string, Range> restrict; // variable id → allowed range
+  std::map<std::string, Range> restrict;  // variable id → allowed range
   std::optional<std::size_t> force_mode;
 };
 
 struct Recovery {
   std::string id;
-  std::vector<std::size_t> trigger;      // faults
-  Requirements conditions;  // FML key `requires`
+  std::vector<std::size_t> trigger;  // faults
+  Requirements conditions;           // FML key `requires`
   std::optional<std::size_t> result_mode;
-  std::vector<std::size_t> restores;     // functions
+  std::vector<std::size_t> restores;  // functions
   std::map<std::string, Range> restrict;
   bool once = false;
 };
@@ -127,20 +127,20 @@ struct Recovery {
 // What each fault alone takes away (effects reached + the AND/OR tree over implementing
 // components), before the explicit `impacts` restrictions.
 struct FaultFunctions {
-  std::vector<std::size_t> lost;         // indices into functions
+  std::vector<std::size_t> lost;  // indices into functions
   std::vector<std::size_t> degraded;
 };
 
 struct CompiledModel {
   int schema_version = kCompiledSchemaVersion;
   std::string system;
-  std::vector<std::string> modes;        // modes[0] is the initial mode
+  std::vector<std::string> modes;  // modes[0] is the initial mode
   std::vector<Variable> variables;
   std::vector<ComponentInfo> components;
   std::vector<FaultInfo> faults;
   std::vector<TestInfo> tests;
   std::vector<FunctionInfo> functions;
-  std::vector<ModeMatrix> matrices;      // one per mode, same order as modes
+  std::vector<ModeMatrix> matrices;             // one per mode, same order as modes
   std::vector<FaultFunctions> fault_functions;  // per fault
   std::vector<Impact> impacts;
   std::vector<Refinement> refinements;
