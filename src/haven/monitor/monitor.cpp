@@ -1,0 +1,856 @@
+#include "haven/monitor/monitor.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cassert>
+#include <cmath>
+#include <deque>
+#include <map>
+
+#include <fmt/format.h>
+
+#include "haven/core/did_you_mean.hpp"
+#include "haven/monitor/filter.hpp"
+
+namespace haven::monitor {
+
+std::string_view to_string(TestResult r) {
+  switch (r) {
+    case TestResult::pass: return "PASS";
+    case TestResult::fail: return "FAIL";
+    case TestResult::unknown: return "UNKNOWN";
+  }
+  return "UNKNOWN";
+}
+
+namespace {
+
+// "No such position": far below any step, so that `last >= lo` is false for every window.
+constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::min() / 4;
+
+constexpr std::uint8_t kNo = static_cast<std::uint8_t>(Truth::no);
+constexpr std::uint8_t kYes = static_cast<std::uint8_t>(Truth::yes);
+constexpr std::uint8_t kUnknown = static_cast<std::uint8_t>(Truth::unknown);
+// Kleene negation on the byte encoding (no ↔ yes, unknown stays).
+constexpr std::uint8_t neg_byte(std::uint8_t v) { return v == kUnknown ? v : v ^ 1u; }
+
+// ---- value layer: signals, arithmetic, comparisons, limit checks, filters (one step, no delay)
+
+enum class VOp : std::uint8_t {
+  signal,
+  constant,
+  tau,
+  neg,
+  add,
+  sub,
+  mul,
+  div,
+  abs,
+  eq,
+  ne,
+  lt,
+  le,
+  gt,
+  ge,
+  not_op,
+  and_op,
+  or_op,
+  xor_op,
+  implies,
+  iff,
+  call,
+  persist,
+};
+
+struct VNode {
+  VOp op = VOp::constant;
+  std::uint32_t a = 0, b = 0;                          // operand vnodes (signal: input index)
+  double c = 0;                                        // constant
+  std::uint32_t filter = 0, first_arg = 0, nargs = 0;  // call
+  // persist: window length and the last positions of FALSE, ERROR and STALE samples
+  std::int64_t n = 1, last_f = kNever, last_e = kNever, last_s = kNever;
+};
+
+Status worst(Status a, Status b) { return std::max(a, b); }
+
+// Four-valued AND of the limit checker: FALSE beats ERROR beats STALE beats TRUE.
+Sample lc_and(Sample x, Sample y) {
+  if ((x.status == Status::ok && x.value == 0) || (y.status == Status::ok && y.value == 0))
+    return {0, Status::ok};
+  Status s = worst(x.status, y.status);
+  return {s == Status::ok ? 1.0 : 0.0, s};
+}
+Sample lc_not(Sample x) {
+  return x.status == Status::ok ? Sample{x.value != 0 ? 0.0 : 1.0, Status::ok}
+                                : Sample{0, x.status};
+}
+Sample lc_or(Sample x, Sample y) { return lc_not(lc_and(lc_not(x), lc_not(y))); }
+
+Sample numeric(double v, Status s) {
+  if (s != Status::ok) return {0, s};
+  if (std::isnan(v)) return {0, Status::error};
+  return {v, Status::ok};
+}
+
+// ---- temporal layer: every node emits its verdicts in step order into a ring buffer
+
+enum class TOp : std::uint8_t {
+  atom,
+  not_op,
+  and_op,
+  or_op,
+  xor_op,
+  implies,
+  iff,
+  always,
+  until,
+  historically,
+  since,
+};
+
+struct TNode {
+  TOp op = TOp::atom;
+  bool neg = false;              // F = ¬G¬, R = ¬(¬U¬), O = ¬H¬, T = ¬(¬S¬)
+  std::uint32_t c0 = 0, c1 = 0;  // children (atom: vnode)
+  std::int64_t lo = 0, hi = 0;
+  std::int64_t done = 0;  // verdicts emitted for steps [0, done)
+  std::int64_t horizon = 0;
+  std::int64_t need = 2;  // positions the parents may still read behind `done`
+  // cursors and last/first positions; their meaning depends on op (see advance_*)
+  std::int64_t r0 = 0, r1 = 0;
+  std::int64_t s0 = kNever, s1 = kNever, s2 = kNever, s3 = kNever;
+  std::vector<std::uint8_t> buf;
+  std::int64_t mask = 0;
+
+  std::uint8_t get(std::int64_t j) const { return buf[static_cast<std::size_t>(j & mask)]; }
+  void push(std::uint8_t v) {
+    buf[static_cast<std::size_t>(done & mask)] = v;
+    ++done;
+  }
+};
+
+}  // namespace
+
+struct Monitor::Impl {
+  const Spec* spec_for_names = nullptr;
+  std::vector<InputDecl> inputs;
+  std::vector<Sample> held;       // last good value per input
+  std::vector<std::int64_t> age;  // steps since the last arrival (kNever: never)
+  std::vector<Sample> input_now;  // this step's input samples after staleness
+
+  std::vector<VNode> vnodes;
+  std::vector<Sample> vals;
+  std::vector<std::unique_ptr<Filter>> filters;
+  std::vector<std::uint32_t> call_args;
+  std::vector<Sample> scratch;
+  std::map<const Expr*, std::uint32_t> vmemo;
+
+  std::vector<TNode> tnodes;
+  std::map<const Expr*, std::uint32_t> tmemo;
+
+  std::vector<std::uint32_t> formula_top;
+  std::vector<std::int64_t> formula_reported;
+  std::vector<std::uint32_t> watch_vnode, action_vnode;
+
+  struct Slot {
+    std::string id;
+    bool bound = false;
+    SourceKind kind = SourceKind::formula;
+    std::uint32_t source = 0;  // formula index, or vnode
+    std::int64_t enable = -1;  // vnode, or -1
+    bool latch = false;
+    bool latched = false;
+    std::deque<std::uint8_t> enable_pending;  // formula kind: enable at steps not yet verdicted
+    std::deque<TestResult> ready;
+  };
+  std::vector<Slot> slots;
+  std::vector<std::string> test_ids;
+  std::int64_t next_record = 0;
+
+  std::int64_t k = 0;  // steps taken
+  bool finished = false;
+  std::vector<FormulaVerdict> verdicts;
+  std::vector<TestRecord> records;
+
+  // ---- compilation
+  std::uint32_t add_v(VNode n) {
+    vnodes.push_back(n);
+    return static_cast<std::uint32_t>(vnodes.size() - 1);
+  }
+
+  std::uint32_t compile_v(const ExprPtr& e) {
+    auto it = vmemo.find(e.get());
+    if (it != vmemo.end()) return it->second;
+    VNode n;
+    switch (e->op) {
+      case Op::number:
+      case Op::boolean:
+        n.op = VOp::constant;
+        n.c = e->number;
+        break;
+      case Op::signal:
+        n.op = VOp::signal;
+        n.a = static_cast<std::uint32_t>(e->index);
+        break;
+      case Op::watchpoint: return watch_vnode.at(e->index);
+      case Op::actionpoint: return action_vnode.at(e->index);
+      case Op::tau: n.op = VOp::tau; break;
+      case Op::call: {
+        const FilterKind* kind = find_filter(e->name);
+        auto made = kind->make(e->params);
+        filters.push_back(std::move(*made));
+        std::vector<std::uint32_t> args;
+        for (const auto& a : e->args) args.push_back(compile_v(a));
+        n.op = VOp::call;
+        n.filter = static_cast<std::uint32_t>(filters.size() - 1);
+        n.first_arg = static_cast<std::uint32_t>(call_args.size());
+        n.nargs = static_cast<std::uint32_t>(args.size());
+        call_args.insert(call_args.end(), args.begin(), args.end());
+        scratch.resize(std::max<std::size_t>(scratch.size(), args.size()));
+        break;
+      }
+      default: {
+        static const std::map<Op, VOp> kMap = {
+            {Op::neg, VOp::neg},       {Op::add, VOp::add},         {Op::sub, VOp::sub},
+            {Op::mul, VOp::mul},       {Op::div, VOp::div},         {Op::abs, VOp::abs},
+            {Op::eq, VOp::eq},         {Op::ne, VOp::ne},           {Op::lt, VOp::lt},
+            {Op::le, VOp::le},         {Op::gt, VOp::gt},           {Op::ge, VOp::ge},
+            {Op::not_op, VOp::not_op}, {Op::and_op, VOp::and_op},   {Op::or_op, VOp::or_op},
+            {Op::xor_op, VOp::xor_op}, {Op::implies, VOp::implies}, {Op::iff, VOp::iff}};
+        n.op = kMap.at(e->op);
+        n.a = compile_v(e->args.at(0));
+        if (e->args.size() > 1) n.b = compile_v(e->args[1]);
+      }
+    }
+    std::uint32_t id = add_v(n);
+    vmemo.emplace(e.get(), id);
+    return id;
+  }
+
+  std::uint32_t add_t(TNode n) {
+    tnodes.push_back(std::move(n));
+    return static_cast<std::uint32_t>(tnodes.size() - 1);
+  }
+
+  std::uint32_t compile_t(const ExprPtr& e) {
+    auto it = tmemo.find(e.get());
+    if (it != tmemo.end()) return it->second;
+    TNode n;
+    if (!e->temporal) {
+      n.op = TOp::atom;
+      n.c0 = compile_v(e);
+    } else {
+      switch (e->op) {
+        case Op::not_op: n.op = TOp::not_op; break;
+        case Op::and_op: n.op = TOp::and_op; break;
+        case Op::or_op: n.op = TOp::or_op; break;
+        case Op::xor_op: n.op = TOp::xor_op; break;
+        case Op::implies: n.op = TOp::implies; break;
+        case Op::iff: n.op = TOp::iff; break;
+        case Op::always: n.op = TOp::always; break;
+        case Op::eventually:
+          n.op = TOp::always;
+          n.neg = true;
+          break;
+        case Op::until: n.op = TOp::until; break;
+        case Op::release:
+          n.op = TOp::until;
+          n.neg = true;
+          break;
+        case Op::historically: n.op = TOp::historically; break;
+        case Op::once:
+          n.op = TOp::historically;
+          n.neg = true;
+          break;
+        case Op::since: n.op = TOp::since; break;
+        case Op::trigger:
+          n.op = TOp::since;
+          n.neg = true;
+          break;
+        default: assert(false && "non-boolean temporal expression"); break;
+      }
+      n.lo = e->lo;
+      n.hi = e->hi;
+      n.c0 = compile_t(e->args.at(0));
+      if (e->args.size() > 1) n.c1 = compile_t(e->args[1]);
+      const TNode& a = tnodes[n.c0];
+      const std::int64_t ha = a.horizon;
+      const std::int64_t hb = e->args.size() > 1 ? tnodes[n.c1].horizon : 0;
+      switch (n.op) {
+        case TOp::always: n.horizon = ha + n.hi; break;
+        case TOp::until: n.horizon = std::max(ha, hb) + n.hi; break;
+        case TOp::historically: n.horizon = ha; break;
+        default: n.horizon = std::max(ha, hb); break;
+      }
+    }
+    std::uint32_t id = add_t(std::move(n));
+    tmemo.emplace(e.get(), id);
+    return id;
+  }
+
+  // Each node keeps as many of its verdicts as its readers may still look at: a reader at
+  // horizon h reads no further back than h (+ lo for past operators, which look lo behind).
+  void size_buffers() {
+    // The caller reads every verdict a formula emits in the step it is emitted: at most
+    // horizon + 1 of them.
+    for (std::uint32_t top : formula_top)
+      tnodes[top].need = std::max(tnodes[top].need, tnodes[top].horizon + 2);
+    for (std::size_t i = tnodes.size(); i-- > 0;) {
+      TNode& n = tnodes[i];
+      if (n.op == TOp::atom) continue;
+      const std::int64_t need =
+          n.horizon + 2 + ((n.op == TOp::historically || n.op == TOp::since) ? n.lo : 0);
+      tnodes[n.c0].need = std::max(tnodes[n.c0].need, need);
+      if (n.op != TOp::not_op && n.op != TOp::always && n.op != TOp::historically)
+        tnodes[n.c1].need = std::max(tnodes[n.c1].need, need);
+    }
+    for (TNode& n : tnodes) {
+      const auto cap = std::bit_ceil(static_cast<std::uint64_t>(std::max<std::int64_t>(n.need, 2)));
+      n.buf.assign(cap, kUnknown);
+      n.mask = static_cast<std::int64_t>(cap - 1);
+    }
+  }
+
+  // ---- one step
+  void update_inputs(std::span<const Sample> raw) {
+    for (std::size_t j = 0; j < inputs.size(); ++j) {
+      const Sample s = j < raw.size() ? raw[j] : Sample{0, Status::stale};
+      if (s.status == Status::ok && !std::isnan(s.value)) {
+        held[j] = s;
+        age[j] = 0;
+        input_now[j] = s;
+      } else if (s.status == Status::error || s.status == Status::ok) {
+        age[j] = kNever;  // a NaN: this step is in error, and nothing valid is held afterwards
+        input_now[j] = {0, Status::error};
+      } else {
+        if (age[j] != kNever) ++age[j];
+        input_now[j] = (age[j] != kNever && age[j] <= inputs[j].stale_after_steps)
+                           ? held[j]
+                           : Sample{0, Status::stale};
+      }
+    }
+  }
+
+  void eval_values() {
+    for (std::size_t i = 0; i < vnodes.size(); ++i) {
+      VNode& n = vnodes[i];
+      const Sample a =
+          n.op == VOp::signal || n.op == VOp::constant || n.op == VOp::tau || n.op == VOp::call
+              ? Sample{}
+              : vals[n.a];
+      const Sample b = vals[n.b];
+      Sample out;
+      switch (n.op) {
+        case VOp::signal: out = input_now[n.a]; break;
+        case VOp::constant: out = {n.c, Status::ok}; break;
+        case VOp::tau: out = {static_cast<double>(k), Status::ok}; break;
+        case VOp::neg: out = numeric(-a.value, a.status); break;
+        case VOp::add: out = numeric(a.value + b.value, worst(a.status, b.status)); break;
+        case VOp::sub: out = numeric(a.value - b.value, worst(a.status, b.status)); break;
+        case VOp::mul: out = numeric(a.value * b.value, worst(a.status, b.status)); break;
+        case VOp::div: {
+          Status s = worst(a.status, b.status);
+          out = (s == Status::ok && b.value == 0) ? Sample{0, Status::error}
+                                                  : numeric(a.value / b.value, s);
+          break;
+        }
+        case VOp::abs: out = numeric(std::fabs(a.value), a.status); break;
+        case VOp::eq: out = numeric(a.value == b.value, worst(a.status, b.status)); break;
+        case VOp::ne: out = numeric(a.value != b.value, worst(a.status, b.status)); break;
+        case VOp::lt: out = numeric(a.value < b.value, worst(a.status, b.status)); break;
+        case VOp::le: out = numeric(a.value <= b.value, worst(a.status, b.status)); break;
+        case VOp::gt: out = numeric(a.value > b.value, worst(a.status, b.status)); break;
+        case VOp::ge: out = numeric(a.value >= b.value, worst(a.status, b.status)); break;
+        case VOp::not_op: out = lc_not(a); break;
+        case VOp::and_op: out = lc_and(a, b); break;
+        case VOp::or_op: out = lc_or(a, b); break;
+        case VOp::implies: out = lc_or(lc_not(a), b); break;
+        case VOp::xor_op:
+          out = numeric((a.value != 0) != (b.value != 0), worst(a.status, b.status));
+          break;
+        case VOp::iff:
+          out = numeric((a.value != 0) == (b.value != 0), worst(a.status, b.status));
+          break;
+        case VOp::call: {
+          for (std::uint32_t j = 0; j < n.nargs; ++j) scratch[j] = vals[call_args[n.first_arg + j]];
+          out = filters[n.filter]->step(std::span<const Sample>(scratch.data(), n.nargs));
+          break;
+        }
+        case VOp::persist: {
+          // "TRUE N samples in a row" = the four-valued AND over the last N samples; the
+          // samples before the first step count as STALE (a watchpoint starts STALE).
+          if (a.status == Status::error) {
+            n.last_e = k;
+          } else if (a.status == Status::stale) {
+            n.last_s = k;
+          } else if (a.value == 0) {
+            n.last_f = k;
+          }
+          const std::int64_t from = k - n.n + 1;
+          if (n.last_f >= from) {
+            out = {0, Status::ok};
+          } else if (n.last_e >= from) {
+            out = {0, Status::error};
+          } else if (n.last_s >= from || from < 0) {
+            out = {0, Status::stale};
+          } else {
+            out = {1, Status::ok};
+          }
+          break;
+        }
+      }
+      vals[i] = out;
+    }
+  }
+
+  void advance(TNode& n, bool at_end) {
+    switch (n.op) {
+      case TOp::atom: n.push(static_cast<std::uint8_t>(truth_of(vals[n.c0]))); return;
+      case TOp::not_op: {
+        const TNode& c = tnodes[n.c0];
+        while (n.done < c.done) n.push(neg_byte(c.get(n.done)));
+        return;
+      }
+      case TOp::and_op:
+      case TOp::or_op:
+      case TOp::implies:
+      case TOp::xor_op:
+      case TOp::iff: advance_boolean(n); return;
+      case TOp::always: advance_always(n, at_end); return;
+      case TOp::until: advance_until(n, at_end); return;
+      case TOp::historically: advance_historically(n); return;
+      case TOp::since: advance_since(n); return;
+    }
+  }
+
+  void advance_boolean(TNode& n) {
+    const TNode& a = tnodes[n.c0];
+    const TNode& b = tnodes[n.c1];
+    while (n.done <= k) {
+      const std::int64_t i = n.done;
+      const bool ka = i < a.done, kb = i < b.done;
+      std::uint8_t va = ka ? a.get(i) : kUnknown;
+      std::uint8_t vb = kb ? b.get(i) : kUnknown;
+      if (n.op == TOp::implies) va = neg_byte(va);
+      if (n.op == TOp::and_op) {
+        if ((ka && va == kNo) || (kb && vb == kNo)) {
+          n.push(kNo);
+        } else if (ka && kb) {
+          n.push(
+              static_cast<std::uint8_t>(truth_and(static_cast<Truth>(va), static_cast<Truth>(vb))));
+        } else {
+          return;
+        }
+      } else if (n.op == TOp::or_op || n.op == TOp::implies) {
+        if ((ka && va == kYes) || (kb && vb == kYes)) {
+          n.push(kYes);
+        } else if (ka && kb) {
+          n.push(
+              static_cast<std::uint8_t>(truth_or(static_cast<Truth>(va), static_cast<Truth>(vb))));
+        } else {
+          return;
+        }
+      } else {
+        // xor / iff: one unknown operand already makes the result unknown.
+        if ((ka && va == kUnknown) || (kb && vb == kUnknown)) {
+          n.push(kUnknown);
+        } else if (!(ka && kb)) {
+          return;
+        } else {
+          const bool same = va == vb;
+          n.push((n.op == TOp::iff) == same ? kYes : kNo);
+        }
+      }
+    }
+  }
+
+  // G[lo,hi] (F with neg). r0: next child position to read; s0: last position read whose value
+  // decides (false for G), s1: last position read that was unknown. Pending outputs are
+  // [done, …]; each child value is read once.
+  void advance_always(TNode& n, bool at_end) {
+    const TNode& c = tnodes[n.c0];
+    const std::uint8_t decisive = n.neg ? kYes : kNo;
+    while (n.r0 < c.done) {
+      const std::int64_t r = n.r0;
+      const std::uint8_t v = c.get(r);
+      if (v == decisive) {
+        n.s0 = r;
+        while (n.done <= r - n.lo) n.push(decisive);
+      } else if (v == kUnknown) {
+        n.s1 = r;
+      }
+      const std::int64_t close = r - n.hi;  // this step's window is now complete
+      if (close >= 0 && close == n.done) {
+        n.push(n.s0 >= close + n.lo ? decisive
+                                    : (n.s1 >= close + n.lo ? kUnknown : neg_byte(decisive)));
+      }
+      ++n.r0;
+    }
+    if (at_end)
+      while (n.done <= k) n.push(kUnknown);
+  }
+
+  // p U[lo,hi] q (R with neg): for step i, with x = i + lo, first positions ≥ x among the known
+  // operand values of: p false (r0), p not true (r1), q true (s2), q not false (s3). Each
+  // pointer only moves forward, so every operand value is scanned a bounded number of times.
+  void advance_until(TNode& n, bool at_end) {
+    const TNode& p = tnodes[n.c0];
+    const TNode& q = tnodes[n.c1];
+    const bool neg = n.neg;
+    auto pv = [&](std::int64_t j) { return neg ? neg_byte(p.get(j)) : p.get(j); };
+    auto qv = [&](std::int64_t j) { return neg ? neg_byte(q.get(j)) : q.get(j); };
+    const std::int64_t P = p.done, Q = q.done;
+    while (n.done <= k) {
+      const std::int64_t i = n.done;
+      const std::int64_t x = i + n.lo, hi = i + n.hi;
+      n.r0 = std::max(n.r0, x);
+      while (n.r0 < P && pv(n.r0) != kNo) ++n.r0;
+      n.r1 = std::max(n.r1, x);
+      while (n.r1 < P && pv(n.r1) == kYes) ++n.r1;
+      n.s2 = std::max(n.s2, x);
+      while (n.s2 < Q && qv(n.s2) != kYes) ++n.s2;
+      n.s3 = std::max(n.s3, x);
+      while (n.s3 < Q && qv(n.s3) == kNo) ++n.s3;
+      // Decided true: a known q-true with p known true before it. Decided false: q known false
+      // up to the first known p-false (or hi). Decided unknown: some term is at least unknown
+      // whatever the missing values are, and none can become true.
+      std::uint8_t out;
+      const std::int64_t lim = n.r0 < P ? std::min(hi, n.r0) : hi;
+      const std::int64_t lim_true = n.r1 < P ? std::min(hi, n.r1) : hi;
+      if (n.s2 < Q && n.s2 <= hi && n.r1 >= n.s2) {
+        out = kYes;
+      } else if (lim < Q && n.s3 > lim) {
+        out = kNo;
+      } else if ((n.s3 < Q && n.s3 <= hi && n.r0 >= n.s3 && n.s2 > lim_true) || at_end) {
+        out = kUnknown;
+      } else {
+        return;
+      }
+      n.push(neg ? neg_byte(out) : out);
+    }
+  }
+
+  // H[lo,hi] (O with neg). r0: next child position to read (never beyond i - lo);
+  // s0: last position read that decides (false for H); s1: last unknown.
+  void advance_historically(TNode& n) {
+    const TNode& c = tnodes[n.c0];
+    const std::uint8_t decisive = n.neg ? kYes : kNo;
+    while (n.done <= k) {
+      const std::int64_t i = n.done;
+      const std::int64_t last = i - n.lo;
+      if (last < 0) {  // empty window: H true, O false
+        n.push(neg_byte(decisive));
+        continue;
+      }
+      const std::int64_t first = std::max<std::int64_t>(0, i - n.hi);
+      while (n.r0 <= last && n.r0 < c.done) {
+        const std::uint8_t v = c.get(n.r0);
+        if (v == decisive) n.s0 = n.r0;
+        if (v == kUnknown) n.s1 = n.r0;
+        ++n.r0;
+      }
+      if (n.s0 >= first) {
+        n.push(decisive);
+      } else if (n.r0 > last) {
+        n.push(n.s1 >= first ? kUnknown : neg_byte(decisive));
+      } else {
+        return;
+      }
+    }
+  }
+
+  // p S[lo,hi] q (T with neg): some j in [i-hi, i-lo] with q(j) and p on (j, i].
+  // r0 reads p up to i, r1 reads q up to i - lo; s0 last p false, s1 last p not true,
+  // s2 last q true, s3 last q not false.
+  void advance_since(TNode& n) {
+    const TNode& p = tnodes[n.c0];
+    const TNode& q = tnodes[n.c1];
+    const bool neg = n.neg;
+    while (n.done <= k) {
+      const std::int64_t i = n.done;
+      const std::int64_t last = i - n.lo;
+      while (n.r0 <= i && n.r0 < p.done) {
+        std::uint8_t v = p.get(n.r0);
+        if (neg) v = neg_byte(v);
+        if (v == kNo) n.s0 = n.r0;
+        if (v != kYes) n.s1 = n.r0;
+        ++n.r0;
+      }
+      while (n.r1 <= last && n.r1 < q.done) {
+        std::uint8_t v = q.get(n.r1);
+        if (neg) v = neg_byte(v);
+        if (v == kYes) n.s2 = n.r1;
+        if (v != kNo) n.s3 = n.r1;
+        ++n.r1;
+      }
+      std::uint8_t out;
+      const std::int64_t first = std::max<std::int64_t>(0, i - n.hi);
+      const std::int64_t low = std::max(first, n.s0);
+      if (last < 0) {
+        out = kNo;
+      } else if (n.r0 > i && n.s2 >= std::max(first, n.s1)) {
+        out = kYes;
+      } else if (low > last || (n.r1 > last && n.s3 < low)) {
+        out = kNo;
+      } else if (n.r0 > i && n.s3 >= low &&
+                 (std::max(first, n.s1) > last || (n.r1 > last && n.s2 < std::max(first, n.s1)))) {
+        // some term is at least unknown whatever the missing values are, none can become true
+        out = kUnknown;
+      } else {
+        return;
+      }
+      n.push(neg ? neg_byte(out) : out);
+    }
+  }
+
+  void run_step(bool at_end) {
+    for (TNode& n : tnodes) {
+      if (at_end && n.op == TOp::atom) continue;
+      advance(n, at_end);
+    }
+    for (std::size_t f = 0; f < formula_top.size(); ++f) {
+      const TNode& t = tnodes[formula_top[f]];
+      for (std::int64_t s = formula_reported[f]; s < t.done; ++s)
+        verdicts.push_back({static_cast<std::uint32_t>(f), s, static_cast<Truth>(t.get(s))});
+      formula_reported[f] = t.done;
+    }
+  }
+
+  static TestResult from_lc(Sample s) {
+    const LcState st = lc_state(s);
+    return st == LcState::true_state    ? TestResult::fail
+           : st == LcState::false_state ? TestResult::pass
+                                        : TestResult::unknown;
+  }
+  static void add_result(Slot& slot, TestResult r) {
+    if (slot.latch && slot.latched) r = TestResult::fail;
+    if (slot.latch && r == TestResult::fail) slot.latched = true;
+    slot.ready.push_back(r);
+  }
+
+  void update_tests(bool at_end) {
+    if (!at_end) {
+      for (Slot& slot : slots) {
+        const bool enabled =
+            slot.enable < 0 || truth_of(vals[static_cast<std::size_t>(slot.enable)]) == Truth::yes;
+        if (!slot.bound) {
+          add_result(slot, TestResult::unknown);
+        } else if (slot.kind != SourceKind::formula) {
+          add_result(slot, enabled ? from_lc(vals[slot.source]) : TestResult::unknown);
+        } else {
+          slot.enable_pending.push_back(enabled ? 1 : 0);
+        }
+      }
+    }
+    for (const FormulaVerdict& v : verdicts) {
+      for (Slot& slot : slots) {
+        if (!slot.bound || slot.kind != SourceKind::formula || slot.source != v.formula) continue;
+        const bool enabled = slot.enable_pending.front() != 0;
+        slot.enable_pending.pop_front();
+        TestResult r = !enabled                ? TestResult::unknown
+                       : v.truth == Truth::yes ? TestResult::pass
+                       : v.truth == Truth::no  ? TestResult::fail
+                                               : TestResult::unknown;
+        add_result(slot, r);
+      }
+    }
+    while (next_record < k) {
+      bool complete = true;
+      for (const Slot& slot : slots) complete = complete && !slot.ready.empty();
+      if (!complete) break;
+      TestRecord rec;
+      rec.step = next_record++;
+      rec.results.reserve(slots.size());
+      for (Slot& slot : slots) {
+        rec.results.push_back(slot.ready.front());
+        slot.ready.pop_front();
+      }
+      records.push_back(std::move(rec));
+    }
+  }
+};
+
+core::Diagnostics validate_bindings(const Spec& spec, const fml::CompiledModel& model) {
+  core::Diagnostics diag;
+  std::vector<std::string> ids;
+  for (const auto& t : model.tests) ids.push_back(t.id);
+  for (const Binding& b : spec.bindings) {
+    const std::size_t ti = model.test_index(b.test_id);
+    if (ti == fml::kNone || ti >= model.tests.size()) {
+      diag.error(b.where, fmt::format("the model has no test '{}'", b.test_id),
+                 core::did_you_mean(b.test_id, ids));
+      continue;
+    }
+    const fml::TestInfo& test = model.tests[ti];
+    if (!test.active) {
+      if (b.enable_name)
+        diag.warning(b.where, fmt::format("test '{}' is passive, yet 'while {}' limits it",
+                                          b.test_id, *b.enable_name));
+      continue;
+    }
+    if (b.enable_name) continue;
+    std::vector<std::string> candidates;
+    for (const auto& ref : model.refinements)
+      for (const auto& proc : ref.procedures)
+        for (std::size_t e : proc.enables)
+          if (e == ti) candidates.push_back("ad_active_" + proc.id);
+    bool found = false;
+    for (const auto& c : candidates) {
+      auto in = spec.input_index(c);
+      if (in && spec.inputs[*in].type == SignalType::boolean) found = true;
+    }
+    if (!found)
+      diag.error(b.where,
+                 fmt::format("active test '{}' runs only during its procedure: write 'while "
+                             "SIGNAL', or declare the bool input {}",
+                             b.test_id,
+                             candidates.empty() ? std::string("ad_active_<procedure>")
+                                                : fmt::format("'{}'", candidates.front())));
+  }
+  return diag;
+}
+
+core::Result<Monitor> Monitor::create(const Spec& spec, const fml::CompiledModel* model) {
+  auto impl = std::make_unique<Impl>();
+  Impl& m = *impl;
+  if (model) {
+    core::Diagnostics diag = validate_bindings(spec, *model);
+    if (diag.has_errors())
+      return core::fail(core::ErrorKind::invalid,
+                        fmt::format("{}: the test bindings do not match the model", spec.file),
+                        std::move(diag));
+  }
+  m.inputs = spec.inputs;
+  m.held.assign(spec.inputs.size(), Sample{});
+  m.age.assign(spec.inputs.size(), kNever);
+  m.input_now.assign(spec.inputs.size(), Sample{});
+  for (const auto& w : spec.watchpoints) m.watch_vnode.push_back(m.compile_v(w.expr));
+  for (const auto& a : spec.actionpoints) {
+    const std::uint32_t body = m.compile_v(a.expr);
+    if (a.persist <= 1) {
+      m.action_vnode.push_back(body);
+    } else {
+      VNode p;
+      p.op = VOp::persist;
+      p.a = body;
+      p.n = a.persist;
+      m.action_vnode.push_back(m.add_v(p));
+    }
+  }
+  for (const auto& f : spec.formulas) m.formula_top.push_back(m.compile_t(f.expr));
+  m.formula_reported.assign(spec.formulas.size(), 0);
+  // Tests: with a model every model test, in model order; else the bound tests.
+  auto slot_for = [&](const Binding& b) {
+    Impl::Slot s;
+    s.id = b.test_id;
+    s.bound = true;
+    s.kind = b.kind;
+    s.source = b.kind == SourceKind::formula      ? static_cast<std::uint32_t>(b.source)
+               : b.kind == SourceKind::watchpoint ? m.watch_vnode[b.source]
+                                                  : m.action_vnode[b.source];
+    if (b.enable) s.enable = m.compile_v(b.enable);
+    s.latch = b.latch;
+    return s;
+  };
+  if (model) {
+    for (std::size_t ti = 0; ti < model->tests.size(); ++ti) {
+      const auto& t = model->tests[ti];
+      Impl::Slot s;
+      s.id = t.id;
+      for (const Binding& b : spec.bindings)
+        if (b.test_id == t.id) s = slot_for(b);
+      s.latch = s.latch || t.latching;
+      if (s.bound && t.active && s.enable < 0) {
+        for (const auto& ref : model->refinements)
+          for (const auto& proc : ref.procedures)
+            for (std::size_t e : proc.enables)
+              if (e == ti && s.enable < 0) {
+                auto in = spec.input_index("ad_active_" + proc.id);
+                if (in && spec.inputs[*in].type == SignalType::boolean) {
+                  VNode v;
+                  v.op = VOp::signal;
+                  v.a = static_cast<std::uint32_t>(*in);
+                  s.enable = m.add_v(v);
+                }
+              }
+      }
+      m.slots.push_back(std::move(s));
+    }
+  } else {
+    for (const Binding& b : spec.bindings) m.slots.push_back(slot_for(b));
+  }
+  for (const auto& s : m.slots) m.test_ids.push_back(s.id);
+  m.vals.assign(m.vnodes.size(), Sample{});
+  m.size_buffers();
+  return Monitor(std::move(impl));
+}
+
+Monitor::Monitor(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Monitor::Monitor(Monitor&&) noexcept = default;
+Monitor& Monitor::operator=(Monitor&&) noexcept = default;
+Monitor::~Monitor() = default;
+
+void Monitor::step(std::span<const Sample> inputs) {
+  Impl& m = *impl_;
+  assert(!m.finished);
+  m.verdicts.clear();
+  m.records.clear();
+  m.update_inputs(inputs);
+  m.eval_values();
+  m.run_step(false);
+  ++m.k;
+  m.update_tests(false);
+}
+
+void Monitor::finish() {
+  Impl& m = *impl_;
+  m.verdicts.clear();
+  m.records.clear();
+  if (m.finished) return;
+  m.finished = true;
+  if (m.k > 0) {
+    --m.k;  // advance as of the last step, deciding what is open
+    m.run_step(true);
+    ++m.k;
+  }
+  m.update_tests(true);
+}
+
+std::int64_t Monitor::steps() const { return impl_->k; }
+const std::vector<FormulaVerdict>& Monitor::verdicts() const { return impl_->verdicts; }
+const std::vector<TestRecord>& Monitor::test_records() const { return impl_->records; }
+LcState Monitor::watchpoint_state(std::size_t i) const {
+  return lc_state(impl_->vals[impl_->watch_vnode.at(i)]);
+}
+LcState Monitor::actionpoint_state(std::size_t i) const {
+  return lc_state(impl_->vals[impl_->action_vnode.at(i)]);
+}
+const std::vector<std::string>& Monitor::test_ids() const { return impl_->test_ids; }
+std::int64_t Monitor::horizon(std::size_t formula) const {
+  return impl_->tnodes[impl_->formula_top.at(formula)].horizon;
+}
+
+std::size_t Monitor::formula_memory_bytes(std::size_t formula) const {
+  const Impl& m = *impl_;
+  std::vector<bool> seen(m.tnodes.size(), false);
+  std::vector<std::uint32_t> stack{m.formula_top.at(formula)};
+  std::size_t bytes = 0;
+  while (!stack.empty()) {
+    const std::uint32_t i = stack.back();
+    stack.pop_back();
+    if (seen[i]) continue;
+    seen[i] = true;
+    const TNode& n = m.tnodes[i];
+    bytes += sizeof(TNode) + n.buf.capacity();
+    if (n.op == TOp::atom) {
+      bytes += sizeof(VNode);
+      continue;
+    }
+    stack.push_back(n.c0);
+    if (n.op != TOp::not_op && n.op != TOp::always && n.op != TOp::historically)
+      stack.push_back(n.c1);
+  }
+  return bytes;
+}
+
+}  // namespace haven::monitor
