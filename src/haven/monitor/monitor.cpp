@@ -588,11 +588,12 @@ struct Monitor::Impl {
       const std::int64_t low = std::max(first, n.s0);
       if (last < 0) {
         out = kNo;
-      } else if (n.r0 > i && n.s2 >= std::max(first, n.s1)) {
+      } else if ((n.r0 > i || n.s2 >= i) && n.s2 >= std::max(first, n.s1)) {
+        // p is needed on (j, i] only: nothing when the witness is step i itself
         out = kYes;
       } else if (low > last || (n.r1 > last && n.s3 < low)) {
         out = kNo;
-      } else if (n.r0 > i && n.s3 >= low &&
+      } else if ((n.r0 > i || n.s3 >= i) && n.s3 >= low &&
                  (std::max(first, n.s1) > last || (n.r1 > last && n.s2 < std::max(first, n.s1)))) {
         // some term is at least unknown whatever the missing values are, none can become true
         out = kUnknown;

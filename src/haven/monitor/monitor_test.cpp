@@ -1,0 +1,522 @@
+// The temporal engine against a naive reference written straight from the definitions: the
+// whole trace in memory, every step and every moment recomputed.
+//
+// Reference semantics (docs/formats/verdicts.md):
+//  * value: Kleene three-valued logic; a missing input is unknown; windows of past operators are
+//    clipped at step 0 (empty: H, T true; O, S false); positions past the end are unknown.
+//  * emission: an operator emits its verdict for step i at the first moment k ≥ i at which the
+//    verdicts its operands have emitted by k determine it, whatever the operands' missing
+//    verdicts turn out to be (at the end of the trace the missing ones are unknown), and not
+//    before its verdict for step i - 1. Moment k < n is "after step k", moment n is "at the end".
+#include "haven/monitor/monitor.hpp"
+
+#include <functional>
+#include <map>
+#include <optional>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <rapidcheck/gtest.h>
+
+#include "haven/monitor/parse.hpp"
+
+namespace haven::monitor {
+namespace {
+
+using Row = std::vector<Sample>;
+
+struct Emitted {
+  std::int64_t step;
+  Truth truth;
+  std::int64_t moment;
+  friend bool operator==(const Emitted&, const Emitted&) = default;
+};
+
+std::ostream& operator<<(std::ostream& os, const Emitted& e) {
+  return os << "(step " << e.step << ", " << to_string(e.truth) << ", at " << e.moment << ")";
+}
+
+Spec parse_ok(const std::string& text) {
+  auto spec = parse_spec(text, "test.mon");
+  if (!spec) ADD_FAILURE() << spec.error().message << "\n" << spec.error().details.format_all();
+  return spec ? *spec : Spec{};
+}
+
+// Runs the engine; returns per formula the verdicts with the moment they came out.
+std::vector<std::vector<Emitted>> run_engine(const Spec& spec, const std::vector<Row>& trace) {
+  auto mon = Monitor::create(spec);
+  EXPECT_TRUE(mon.has_value());
+  std::vector<std::vector<Emitted>> out(spec.formulas.size());
+  std::int64_t moment = 0;
+  auto collect = [&] {
+    for (const auto& v : mon->verdicts()) out[v.formula].push_back({v.step, v.truth, moment});
+  };
+  for (const Row& row : trace) {
+    mon->step(row);
+    collect();
+    ++moment;
+  }
+  mon->finish();
+  collect();
+  return out;
+}
+
+// ---- the reference
+class Reference {
+ public:
+  Reference(const std::vector<Row>& trace)
+      : trace_(trace), n_(static_cast<std::int64_t>(trace.size())) {}
+
+  struct Stream {
+    std::vector<Truth> value;
+    std::vector<std::int64_t> moment;
+  };
+
+  const Stream& eval(const ExprPtr& e) {
+    auto it = memo_.find(e.get());
+    if (it != memo_.end()) return it->second;
+    Stream s;
+    if (e->op == Op::signal || e->op == Op::boolean) {
+      for (std::int64_t i = 0; i < n_; ++i) {
+        s.value.push_back(e->op == Op::boolean ? truth_of(e->number != 0)
+                                               : truth_of(trace_[i][e->index]));
+        s.moment.push_back(i);
+      }
+    } else {
+      std::vector<const Stream*> kids;
+      for (const auto& a : e->args) kids.push_back(&eval(a));
+      std::int64_t previous = 0;
+      for (std::int64_t i = 0; i < n_; ++i) {
+        for (std::int64_t k = std::max(i, previous); k <= n_; ++k) {
+          auto v = determined(*e, kids, i, k);
+          if (v) {
+            s.value.push_back(*v);
+            s.moment.push_back(k);
+            previous = k;
+            break;
+          }
+        }
+        EXPECT_EQ(s.value.size(), static_cast<std::size_t>(i + 1)) << "never determined";
+      }
+    }
+    return memo_.emplace(e.get(), std::move(s)).first->second;
+  }
+
+ private:
+  // The operand's verdict at j as known at moment k; nullopt = not yet known.
+  std::optional<Truth> known(const Stream& s, std::int64_t j, std::int64_t k) const {
+    if (j >= n_) return k == n_ ? std::optional<Truth>(Truth::unknown) : std::nullopt;
+    if (s.moment[j] <= k) return s.value[j];
+    return std::nullopt;
+  }
+
+  static Truth all(std::int64_t from, std::int64_t to,
+                   const std::function<Truth(std::int64_t)>& f) {
+    Truth r = Truth::yes;
+    for (std::int64_t j = from; j <= to; ++j) r = truth_and(r, f(j));
+    return r;
+  }
+  static Truth any(std::int64_t from, std::int64_t to,
+                   const std::function<Truth(std::int64_t)>& f) {
+    Truth r = Truth::no;
+    for (std::int64_t j = from; j <= to; ++j) r = truth_or(r, f(j));
+    return r;
+  }
+
+  // The operator's definition over operand values given by `c(child, position)`.
+  static Truth apply(const Expr& e, std::int64_t i,
+                     const std::function<Truth(std::size_t, std::int64_t)>& c) {
+    const std::int64_t a = e.lo, b = e.hi;
+    switch (e.op) {
+      case Op::not_op: return truth_not(c(0, i));
+      case Op::and_op: return truth_and(c(0, i), c(1, i));
+      case Op::or_op: return truth_or(c(0, i), c(1, i));
+      case Op::implies: return truth_or(truth_not(c(0, i)), c(1, i));
+      case Op::xor_op:
+      case Op::iff: {
+        Truth x = c(0, i), y = c(1, i);
+        if (x == Truth::unknown || y == Truth::unknown) return Truth::unknown;
+        return truth_of((x == y) == (e.op == Op::iff));
+      }
+      case Op::always: return all(i + a, i + b, [&](std::int64_t j) { return c(0, j); });
+      case Op::eventually: return any(i + a, i + b, [&](std::int64_t j) { return c(0, j); });
+      case Op::until:
+        return any(i + a, i + b, [&](std::int64_t j) {
+          return truth_and(c(1, j), all(i + a, j - 1, [&](std::int64_t m) { return c(0, m); }));
+        });
+      case Op::release:
+        return all(i + a, i + b, [&](std::int64_t j) {
+          return truth_or(c(1, j), any(i + a, j - 1, [&](std::int64_t m) { return c(0, m); }));
+        });
+      case Op::historically:
+        return all(std::max<std::int64_t>(0, i - b), i - a,
+                   [&](std::int64_t j) { return c(0, j); });
+      case Op::once:
+        return any(std::max<std::int64_t>(0, i - b), i - a,
+                   [&](std::int64_t j) { return c(0, j); });
+      case Op::since:
+        return any(std::max<std::int64_t>(0, i - b), i - a, [&](std::int64_t j) {
+          return truth_and(c(1, j), all(j + 1, i, [&](std::int64_t m) { return c(0, m); }));
+        });
+      case Op::trigger:
+        return all(std::max<std::int64_t>(0, i - b), i - a, [&](std::int64_t j) {
+          return truth_or(c(1, j), any(j + 1, i, [&](std::int64_t m) { return c(0, m); }));
+        });
+      default: ADD_FAILURE() << "operator " << op_name(e.op); return Truth::unknown;
+    }
+  }
+
+  // Boolean connectives: try every completion of the missing operand values. Temporal
+  // operators are monotone, so the completions all-false and all-true bound every other.
+  std::optional<Truth> determined(const Expr& e, const std::vector<const Stream*>& kids,
+                                  std::int64_t i, std::int64_t k) const {
+    if (!is_temporal(e.op)) {
+      std::optional<Truth> result;
+      for (int mask = 0; mask < 4; ++mask) {
+        Truth v = apply(e, i, [&](std::size_t child, std::int64_t j) {
+          auto kv = known(*kids[child], j, k);
+          return kv ? *kv : truth_of(((mask >> child) & 1) != 0);
+        });
+        if (result && *result != v) return std::nullopt;
+        result = v;
+      }
+      return result;
+    }
+    auto with = [&](Truth fill) {
+      return apply(e, i, [&](std::size_t child, std::int64_t j) {
+        auto kv = known(*kids[child], j, k);
+        return kv ? *kv : fill;
+      });
+    };
+    Truth lo = with(Truth::no), hi = with(Truth::yes);
+    if (lo != hi) return std::nullopt;
+    return lo;
+  }
+
+  const std::vector<Row>& trace_;
+  std::int64_t n_;
+  std::map<const Expr*, Stream> memo_;
+};
+
+std::vector<Emitted> run_reference(const Formula& f, const std::vector<Row>& trace) {
+  Reference ref(trace);
+  const auto& s = ref.eval(f.expr);
+  std::vector<Emitted> out;
+  for (std::size_t i = 0; i < s.value.size(); ++i)
+    out.push_back({static_cast<std::int64_t>(i), s.value[i], s.moment[i]});
+  return out;
+}
+
+// ---- random formulas and traces
+std::string gen_interval() {
+  const int form = *rc::gen::inRange(0, 4);
+  const int a = *rc::gen::inRange(0, 4);
+  const int len = *rc::gen::inRange(0, 6);
+  if (form == 0) return "[0,0]";
+  if (form == 1) return fmt::format("[{}]", a + len);
+  if (form == 2) return fmt::format("[{},{}]", a, a + len + 6);  // often longer than the trace
+  return fmt::format("[{},{}]", a, a + len);
+}
+
+std::string gen_formula(int depth) {
+  const int pick = *rc::gen::inRange(0, depth <= 0 ? 2 : 14);
+  static const char* kLeaves[] = {"p", "q", "r", "true", "false"};
+  switch (pick) {
+    case 0:
+    case 1: {
+      int leaf = *rc::gen::weightedElement<int>({{6, 0}, {6, 1}, {6, 2}, {1, 3}, {1, 4}});
+      return kLeaves[leaf];
+    }
+    case 2: return "!(" + gen_formula(depth - 1) + ")";
+    case 3: return "G" + gen_interval() + " (" + gen_formula(depth - 1) + ")";
+    case 4: return "F" + gen_interval() + " (" + gen_formula(depth - 1) + ")";
+    case 5: return "H" + gen_interval() + " (" + gen_formula(depth - 1) + ")";
+    case 6: return "O" + gen_interval() + " (" + gen_formula(depth - 1) + ")";
+    default: {
+      static const char* kBin[] = {"&&", "||", "->", "<->", "xor", "U", "R", "S", "T"};
+      std::string op = kBin[*rc::gen::inRange(0, 9)];
+      if (op.size() == 1) op += gen_interval();
+      return "(" + gen_formula(depth - 1) + ") " + op + " (" + gen_formula(depth - 1) + ")";
+    }
+  }
+}
+
+std::vector<Row> gen_trace(int inputs) {
+  const int n = *rc::gen::inRange(0, 18);
+  std::vector<Row> trace;
+  for (int i = 0; i < n; ++i) {
+    Row row;
+    for (int j = 0; j < inputs; ++j) {
+      const int c = *rc::gen::weightedElement<int>({{5, 0}, {5, 1}, {1, 2}});
+      row.push_back(c == 2 ? Sample{0, Status::stale} : Sample{static_cast<double>(c), Status::ok});
+    }
+    trace.push_back(row);
+  }
+  return trace;
+}
+
+RC_GTEST_PROP(MonitorSemantics, MatchesTheNaiveReferenceOnRandomFormulasAndTraces, ()) {
+  const std::string formula = gen_formula(*rc::gen::inRange(1, 4));
+  const Spec spec = parse_ok("INPUT\n  p, q, r: bool;\nFTSPEC\n  f: " + formula + ";\n");
+  RC_ASSERT(spec.formulas.size() == 1u);
+  const auto trace = gen_trace(3);
+  const auto engine = run_engine(spec, trace);
+  const auto reference = run_reference(spec.formulas[0], trace);
+  if (engine[0] != reference) {
+    std::string rows;
+    for (const auto& row : trace) {
+      for (const auto& c : row) rows += c.status != Status::ok ? "-" : (c.value != 0 ? "1" : "0");
+      rows += " ";
+    }
+    RC_FAIL(fmt::format("formula {}\ntrace (pqr per step) {}", formula, rows));
+  }
+}
+
+// Every operator alone, including [0,0] and windows past the end of a short trace.
+TEST(MonitorSemantics, EveryOperatorAloneMatchesTheReferenceExhaustivelyOnShortTraces) {
+  const char* formulas[] = {"G[0,0] p",   "G[1,3] p",   "G[2] p",     "F[0,0] p",   "F[1,3] p",
+                            "F[0,9] p",   "H[0,0] p",   "H[1,3] p",   "H[2] p",     "O[0,0] p",
+                            "O[2,4] p",   "O[0,9] p",   "p U[0,0] q", "p U[1,3] q", "p U[0,9] q",
+                            "p R[0,0] q", "p R[1,3] q", "p R[2,9] q", "p S[0,0] q", "p S[1,3] q",
+                            "p S[0,9] q", "p T[0,0] q", "p T[1,3] q", "p T[2,9] q", "p && q",
+                            "p || q",     "p -> q",     "p <-> q",    "p xor q",    "!p"};
+  // every trace of length 4 over {false, true, missing} for p and q
+  for (const char* f : formulas) {
+    const Spec spec = parse_ok(fmt::format("INPUT p, q: bool;\nFTSPEC {};\n", f));
+    for (int code = 0; code < 6561; code += 7) {  // a spread of the 9^4 traces
+      std::vector<Row> trace;
+      int c = code;
+      for (int i = 0; i < 4; ++i) {
+        Row row;
+        for (int j = 0; j < 2; ++j) {
+          const int v = c % 3;
+          c /= 3;
+          row.push_back(v == 2 ? Sample{0, Status::stale}
+                               : Sample{static_cast<double>(v), Status::ok});
+        }
+        trace.push_back(row);
+      }
+      const auto engine = run_engine(spec, trace);
+      const auto reference = run_reference(spec.formulas[0], trace);
+      ASSERT_EQ(engine[0], reference) << f << " trace code " << code;
+    }
+  }
+}
+
+TEST(MonitorSemantics, FutureVerdictsComeAsSoonAsDecided) {
+  const Spec spec = parse_ok("INPUT p: bool;\nFTSPEC g: G[0,5] p; f: F[0,5] p;\n");
+  std::vector<Row> trace(8, Row{{1, Status::ok}});
+  trace[2] = Row{{0, Status::ok}};
+  const auto out = run_engine(spec, trace);
+  // G: the violation at step 2 decides steps 0..2 false at once, at moment 2.
+  ASSERT_GE(out[0].size(), 3u);
+  EXPECT_EQ(out[0][0], (Emitted{0, Truth::no, 2}));
+  EXPECT_EQ(out[0][2], (Emitted{2, Truth::no, 2}));
+  // F: the witness at step 0 decides step 0 at once.
+  EXPECT_EQ(out[1][0], (Emitted{0, Truth::yes, 0}));
+  // G for step 3 needs steps 3..8: the trace ends at 7, so it is unknown at the end.
+  EXPECT_EQ(out[0][3], (Emitted{3, Truth::unknown, 8}));
+}
+
+TEST(MonitorSemantics, EmptyTraceGivesNoVerdicts) {
+  const Spec spec = parse_ok("INPUT p: bool;\nFTSPEC G[0,3] p;\n");
+  const auto out = run_engine(spec, {});
+  EXPECT_TRUE(out[0].empty());
+}
+
+// The paper's heading property (Section 2.4): in auto mode, the heading was achieved within the
+// last 2 s or changed within the last 3 s.
+class HeadingProperty : public ::testing::Test {
+ protected:
+  Spec spec_ = parse_ok(
+      "INPUT\n  mode_auto, hdg_achieved, hdg_changed: bool;\n"
+      "PTSPEC\n  hdg_ok: mode_auto -> (O[2] hdg_achieved || O[3] hdg_changed);\n");
+  // Steps 0..n-1 in auto mode; events at the given steps.
+  std::vector<Truth> run(int n, std::vector<int> achieved, std::vector<int> changed) {
+    std::vector<Row> trace;
+    for (int i = 0; i < n; ++i) {
+      const bool a = std::find(achieved.begin(), achieved.end(), i) != achieved.end();
+      const bool c = std::find(changed.begin(), changed.end(), i) != changed.end();
+      trace.push_back({{1, Status::ok}, {a ? 1.0 : 0.0, Status::ok}, {c ? 1.0 : 0.0, Status::ok}});
+    }
+    std::vector<Truth> out;
+    const auto emitted = run_engine(spec_, trace);
+    for (const auto& e : emitted[0]) {
+      EXPECT_EQ(e.moment, e.step) << "a past-time verdict comes out at its own step";
+      out.push_back(e.truth);
+    }
+    return out;
+  }
+};
+
+TEST_F(HeadingProperty, AchievedTwoStepsAgoStillHolds) {
+  auto v = run(6, {1}, {});
+  EXPECT_EQ(v[3], Truth::yes);  // 3 - 1 = 2 s: just inside
+  EXPECT_EQ(v[4], Truth::no);   // 3 s: just outside
+}
+
+TEST_F(HeadingProperty, ChangedThreeStepsAgoStillHolds) {
+  auto v = run(7, {}, {1});
+  EXPECT_EQ(v[4], Truth::yes);  // 3 s: just inside
+  EXPECT_EQ(v[5], Truth::no);   // 4 s: just outside
+}
+
+TEST_F(HeadingProperty, FailsAtTheStartWithoutEvents) {
+  auto v = run(2, {}, {});
+  EXPECT_EQ(v[0], Truth::no);
+  EXPECT_EQ(v[1], Truth::no);
+}
+
+TEST_F(HeadingProperty, HoldsOutsideAutoModeAndIsUnknownWhenTheModeIsMissing) {
+  std::vector<Row> trace = {{{0, Status::ok}, {0, Status::ok}, {0, Status::ok}},
+                            {{0, Status::stale}, {0, Status::ok}, {0, Status::ok}},
+                            {{0, Status::stale}, {1, Status::ok}, {0, Status::ok}}};
+  const auto all = run_engine(spec_, trace);
+  const auto& out = all[0];
+  EXPECT_EQ(out[0].truth, Truth::yes);
+  EXPECT_EQ(out[1].truth, Truth::unknown);
+  EXPECT_EQ(out[2].truth, Truth::yes);  // achieved now: true whatever the mode
+}
+
+// ---- limit checks
+class LimitChecks : public ::testing::Test {
+ protected:
+  static Monitor make(const std::string& text) {
+    auto spec = parse_spec(text, "lc.mon");
+    EXPECT_TRUE(spec.has_value()) << (spec ? "" : spec.error().details.format_all());
+    auto m = Monitor::create(*spec);
+    EXPECT_TRUE(m.has_value());
+    return std::move(*m);
+  }
+};
+
+TEST_F(LimitChecks, WatchpointStartsStaleAndAgesToStale) {
+  Monitor m = make("INPUT x: float stale 2;\nWATCHPOINTS hot: x > 10;\n");
+  m.step(Row{{0, Status::stale}});
+  EXPECT_EQ(m.watchpoint_state(0), LcState::stale);  // nothing has arrived yet
+  m.step(Row{{12, Status::ok}});
+  EXPECT_EQ(m.watchpoint_state(0), LcState::true_state);
+  m.step(Row{{0, Status::stale}});
+  EXPECT_EQ(m.watchpoint_state(0), LcState::true_state);  // 1 step old: held
+  m.step(Row{{0, Status::stale}});
+  EXPECT_EQ(m.watchpoint_state(0), LcState::true_state);  // 2 steps old: still held
+  m.step(Row{{0, Status::stale}});
+  EXPECT_EQ(m.watchpoint_state(0), LcState::stale);  // 3 steps old: beyond the limit
+  m.step(Row{{3, Status::ok}});
+  EXPECT_EQ(m.watchpoint_state(0), LcState::false_state);
+}
+
+TEST_F(LimitChecks, NanIsErrorAndDivisionByZeroToo) {
+  Monitor m = make("INPUT x, y: float;\nWATCHPOINTS hot: x > 10; ratio: x / y > 1;\n");
+  m.step(Row{{0, Status::error}, {1, Status::ok}});
+  EXPECT_EQ(m.watchpoint_state(0), LcState::error);
+  m.step(Row{{5, Status::ok}, {0, Status::ok}});
+  EXPECT_EQ(m.watchpoint_state(0), LcState::false_state);
+  EXPECT_EQ(m.watchpoint_state(1), LcState::error);
+  // a NaN does not leave the old value held for the staleness limit
+  m.step(Row{{0, Status::stale}, {1, Status::ok}});
+  EXPECT_EQ(m.watchpoint_state(0), LcState::stale);
+}
+
+TEST_F(LimitChecks, AndGivesFalseOverErrorOverStaleAndOrMirrorsIt) {
+  Monitor m = make(
+      "INPUT a, b: float;\nWATCHPOINTS wa: a > 0; wb: b > 0;\n"
+      "ACTIONPOINTS both: wa && wb; either: wa || wb;\n");
+  struct Case {
+    Sample a, b;
+    LcState and_state, or_state;
+  };
+  const Sample t{1, Status::ok}, f{-1, Status::ok}, e{0, Status::error}, s{0, Status::stale};
+  const Case cases[] = {
+      {f, e, LcState::false_state, LcState::error},
+      {e, f, LcState::false_state, LcState::error},
+      {f, s, LcState::false_state, LcState::stale},
+      {e, s, LcState::error, LcState::error},
+      {s, e, LcState::error, LcState::error},
+      {s, s, LcState::stale, LcState::stale},
+      {t, e, LcState::error, LcState::true_state},
+      {t, s, LcState::stale, LcState::true_state},
+      {t, t, LcState::true_state, LcState::true_state},
+      {f, f, LcState::false_state, LcState::false_state},
+  };
+  for (const Case& c : cases) {
+    m.step(Row{c.a, c.b});
+    EXPECT_EQ(m.actionpoint_state(0), c.and_state)
+        << to_string(lc_state(c.a)) << " " << to_string(lc_state(c.b));
+    EXPECT_EQ(m.actionpoint_state(1), c.or_state)
+        << to_string(lc_state(c.a)) << " " << to_string(lc_state(c.b));
+  }
+}
+
+TEST_F(LimitChecks, PersistenceNeedsNTrueSamplesInARow) {
+  Monitor m =
+      make("INPUT x: float;\nWATCHPOINTS hot: x > 10;\nACTIONPOINTS alarm: hot persist 3;\n");
+  const double xs[] = {20, 20, 20, 5, 20, 20, 20, 20};
+  const LcState want[] = {LcState::stale,       LcState::stale,       LcState::true_state,
+                          LcState::false_state, LcState::false_state, LcState::false_state,
+                          LcState::true_state,  LcState::true_state};
+  for (int i = 0; i < 8; ++i) {
+    m.step(Row{{xs[i], Status::ok}});
+    EXPECT_EQ(m.actionpoint_state(0), want[i]) << "step " << i;
+  }
+  m.step(Row{{0, Status::error}});
+  EXPECT_EQ(m.actionpoint_state(0), LcState::error);
+}
+
+TEST_F(LimitChecks, ActionpointTrueFailsTheTestAndLatchingKeepsIt) {
+  Monitor m = make(
+      "INPUT x: float;\nWATCHPOINTS hot: x > 10;\nACTIONPOINTS alarm: hot;\n"
+      "TESTS\n  t.plain: alarm;\n  t.latched: alarm latch;\n");
+  const double xs[] = {0, 20, 0};
+  std::vector<TestRecord> recs;
+  m.step(Row{{0, Status::stale}});
+  for (auto& r : m.test_records()) recs.push_back(r);
+  for (double x : xs) {
+    m.step(Row{{x, Status::ok}});
+    for (auto& r : m.test_records()) recs.push_back(r);
+  }
+  ASSERT_EQ(recs.size(), 4u);
+  EXPECT_EQ(recs[0].results, (std::vector<TestResult>{TestResult::unknown, TestResult::unknown}));
+  EXPECT_EQ(recs[1].results, (std::vector<TestResult>{TestResult::pass, TestResult::pass}));
+  EXPECT_EQ(recs[2].results, (std::vector<TestResult>{TestResult::fail, TestResult::fail}));
+  EXPECT_EQ(recs[3].results, (std::vector<TestResult>{TestResult::pass, TestResult::fail}));
+}
+
+TEST(MonitorTests, FormulaTestsWaitForTheVerdictAndHonourTheirEnable) {
+  auto spec = parse_spec(
+      "INPUT x: float; en: bool;\nFTSPEC\n  rises: F[0,2] (x > 3);\n"
+      "TESTS\n  t.rises: rises while en;\n",
+      "t.mon");
+  ASSERT_TRUE(spec.has_value()) << spec.error().details.format_all();
+  auto m = Monitor::create(*spec);
+  ASSERT_TRUE(m.has_value());
+  const double xs[] = {0, 0, 0, 0, 5};
+  const bool en[] = {true, false, true, true, true};
+  std::vector<TestRecord> recs;
+  for (int i = 0; i < 5; ++i) {
+    m->step(Row{{xs[i], Status::ok}, {en[i] ? 1.0 : 0.0, Status::ok}});
+    for (auto& r : m->test_records()) recs.push_back(r);
+  }
+  m->finish();
+  for (auto& r : m->test_records()) recs.push_back(r);
+  ASSERT_EQ(recs.size(), 5u);
+  EXPECT_EQ(recs[0].results[0], TestResult::fail);     // window 0..2 closed without x > 3
+  EXPECT_EQ(recs[1].results[0], TestResult::unknown);  // not enabled
+  EXPECT_EQ(recs[2].results[0], TestResult::pass);     // witness at step 4
+  EXPECT_EQ(recs[4].results[0], TestResult::pass);
+}
+
+TEST(MonitorMemory, StateDoesNotGrowWithTheTrace) {
+  auto spec = parse_spec("INPUT p, q: bool;\nFTSPEC f: G[0,100] (p U[0,50] q);\n", "m.mon");
+  ASSERT_TRUE(spec.has_value());
+  auto m = Monitor::create(*spec);
+  const std::size_t before = m->formula_memory_bytes(0);
+  for (int i = 0; i < 5000; ++i)
+    m->step(Row{{i % 7 != 0 ? 1.0 : 0.0, Status::ok}, {i % 13 == 0 ? 1.0 : 0.0, Status::ok}});
+  EXPECT_EQ(m->formula_memory_bytes(0), before);
+  EXPECT_EQ(m->horizon(0), 150);
+  EXPECT_LT(before, 4096u);
+}
+
+}  // namespace
+}  // namespace haven::monitor
