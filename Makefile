@@ -3,6 +3,9 @@
 .PHONY: all bootstrap build run test unit fuzz-smoke fuzz bench format format-check clean
 
 JOBS ?= 2
+# ccache: share hits between build folders and between clones in other folders (CI).
+export CCACHE_BASEDIR := $(CURDIR)
+export CCACHE_NOHASHDIR := 1
 FUZZ_SECONDS ?= 10
 HAVEN := build/release/bin/haven
 S1000 := examples/s1000
