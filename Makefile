@@ -35,13 +35,13 @@ build/fuzz/build.ninja: | bootstrap
 	@cmake --preset fuzz >/dev/null
 
 fuzz-smoke: bootstrap build/fuzz/build.ninja
-	@cmake --build --preset fuzz -j $(JOBS)
+	@cmake --build --preset fuzz -j $(JOBS) --target fuzz_all
 	@scripts/fuzz $(FUZZ_SECONDS)
 
 test: unit fuzz-smoke
 
 fuzz: bootstrap build/fuzz/build.ninja
-	@cmake --build --preset fuzz -j $(JOBS)
+	@cmake --build --preset fuzz -j $(JOBS) --target fuzz_all
 	@scripts/fuzz $${FUZZ_SECONDS:-300}
 
 bench: build

@@ -2,6 +2,7 @@
 # corpus/<name>/ and the crash inputs found and fixed are kept in crashes/<name>/.
 # Each file declares the haven modules it needs in a first-line comment:
 #   // fuzz-depends: fml core
+add_custom_target(fuzz_all)
 file(GLOB fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cpp)
 foreach(src IN LISTS fuzz_sources)
   get_filename_component(stem ${src} NAME_WE)
@@ -15,4 +16,5 @@ foreach(src IN LISTS fuzz_sources)
     target_link_libraries(fuzz_${name} PRIVATE haven_${dep})
   endforeach()
   haven_warnings(fuzz_${name})
+  add_dependencies(fuzz_all fuzz_${name})
 endforeach()
