@@ -1,1 +1,1 @@
-haven_add_module(runtime DEPENDS core)
+haven_add_module(runtime DEPENDS core fml planning)
