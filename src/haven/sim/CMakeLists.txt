@@ -1,1 +1,1 @@
-haven_add_module(sim DEPENDS core prognostics)
+haven_add_module(sim DEPENDS core prognostics LIBS yaml-cpp fmt::fmt)
