@@ -519,7 +519,9 @@ class Compiler {
       }
       if (p == i && chain.size() > 1 && *std::min_element(chain.begin(), chain.end()) == i) {
         std::string cycle;
-        for (auto it = chain.rbegin(); it != chain.rend(); ++it)
+        // `chain` follows parents; print it parent → child, as the file writes it.
+        cycle = model_.functions[i].id + " → ";
+        for (auto it = chain.rbegin(); it + 1 != chain.rend(); ++it)
           cycle += model_.functions[*it].id + " → ";
         cycle += model_.functions[i].id;
         diag_.error(function_where_[i],
@@ -858,7 +860,9 @@ class Compiler {
                       fmt::format("fault '{}' reaches no test in any mode: it is undetectable",
                                   model_.faults[f].id));
     // Faults with identical non-zero rows in a mode: no test of that mode, passive or active,
-    // can tell them apart (all-zero rows are the undetectable case above).
+    // can tell them apart (all-zero rows are the undetectable case above). One warning per
+    // group, naming every mode in which it stays together.
+    std::map<std::vector<std::size_t>, std::vector<std::string>> together;
     for (const auto& m : model_.matrices) {
       std::vector<std::vector<std::size_t>> rows(nf);
       for (std::size_t t = 0; t < nt; ++t)
@@ -866,19 +870,18 @@ class Compiler {
       std::map<std::vector<std::size_t>, std::vector<std::size_t>> groups;
       for (std::size_t f = 0; f < nf; ++f)
         if (!rows[f].empty()) groups[rows[f]].push_back(f);
-      std::vector<std::vector<std::size_t>> ambiguous;
       for (auto& [row, members] : groups)
-        if (members.size() > 1) ambiguous.push_back(members);
-      std::sort(ambiguous.begin(), ambiguous.end());
-      for (const auto& members : ambiguous) {
-        std::string names;
-        for (std::size_t f : members)
-          names += (names.empty() ? "'" : ", '") + model_.faults[f].id + "'";
-        diag_.warning(graph_.nodes[graph_.fault_nodes[members.front()]].where,
-                      fmt::format("faults {} have identical D-matrix rows in mode '{}': no test "
-                                  "of that mode, passive or active, tells them apart",
-                                  names, m.mode));
-      }
+        if (members.size() > 1) together[members].push_back(m.mode);
+    }
+    for (const auto& [members, modes] : together) {
+      std::string names, mode_list;
+      for (std::size_t f : members)
+        names += (names.empty() ? "'" : ", '") + model_.faults[f].id + "'";
+      for (const auto& m : modes) mode_list += (mode_list.empty() ? "" : ", ") + m;
+      diag_.warning(graph_.nodes[graph_.fault_nodes[members.front()]].where,
+                    fmt::format("faults {} have identical D-matrix rows in mode{} {}: no test of "
+                                "that mode, passive or active, tells them apart",
+                                names, modes.size() > 1 ? "s" : "", mode_list));
     }
     // A test that can pass although a fault it covers is present: the alarm may come
     // arbitrarily late (an unbounded delay on the way), so a PASS would wrongly exonerate.

@@ -40,8 +40,11 @@ bool is_reference(std::string_view text) {
 }
 
 // Upper bound on the YAML elements one load walks: aliases let a small file name the same
-// subtree many times, and the walk must stay bounded on hostile input.
-constexpr std::size_t kMaxElements = 5'000'000;
+// subtree many times, and the walk must stay bounded on hostile input. Without aliases every
+// element takes at least two bytes of text, so a budget of twice the text size (plus a little)
+// never stops an honest file.
+constexpr std::size_t kBudgetPerByte = 2;
+constexpr std::size_t kBudgetBase = 1000;
 constexpr int kMaxComponentDepth = 64;
 
 // Walks the YAML tree of one file, filling declarations and reporting problems.
@@ -63,7 +66,10 @@ class Reader {
 
   bool spend() {
     if (budget_ == 0) return false;
-    if (--budget_ == 0) error({file_, 0, 0}, "model too large: more than 5,000,000 YAML elements");
+    if (--budget_ == 0)
+      error({file_, 0, 0},
+            "too many YAML elements for the size of the text (aliases expanding "
+            "without bound?); stopped reading");
     return budget_ > 0;
   }
 
@@ -771,6 +777,7 @@ class Loader {
       return false;
     }
     model.files.push_back(file_name);
+    if (budget_ > 0) budget_ += text.size() * kBudgetPerByte + kBudgetBase;
     Reader r(file_name, diagnostics_, budget_);
     if (!root.IsMap()) {
       r.error(r.at(root),
@@ -910,7 +917,7 @@ class Loader {
  private:
   core::Diagnostics& diagnostics_;
   const IncludeReader& read_include_;
-  std::size_t budget_ = kMaxElements;
+  std::size_t budget_ = 1;  // grows with each file read
 };
 
 }  // namespace
