@@ -116,6 +116,7 @@ class F3548Reader {
     v.id = id.empty() ? fmt::format("{}#{}", detail::file_stem(r_.file()), out.volumes.size() + 1)
                       : id;
     v.owner = manager;
+    v.name = manager;
     v.source = r_.at(v4);
     const JsonValue* poly = v3->find("outline_polygon");
     const JsonValue* circle = v3->find("outline_circle");
