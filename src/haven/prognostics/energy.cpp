@@ -118,6 +118,7 @@ double Battery::ocv_v(double soc_fraction) const {
 
 std::optional<double> Battery::current_a(double soc_fraction, double power_w,
                                          BatteryFactors f) const {
+  if (std::isnan(power_w)) return std::nullopt;  // an undefined demand cannot be met
   const double p = std::max(power_w, 0.0);
   const double v_oc = ocv_v(soc_fraction);
   const double r = resistance_ohm(f);

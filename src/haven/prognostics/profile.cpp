@@ -134,6 +134,10 @@ core::Result<Profile> parse_profile(std::string_view text, std::string_view file
       error(line_number, cells[1].column, "speed_mps must be >= 0");
       continue;
     }
+    if (!rows.empty() && !std::isfinite(row.t_s - rows.back().t_s)) {
+      error(line_number, cells[0].column, "t_s: the step from the previous row is too large");
+      continue;
+    }
     if (!rows.empty() && row.t_s <= rows.back().t_s) {
       error(line_number, cells[0].column,
             fmt::format("t_s must increase: {} after {}", row.t_s, rows.back().t_s));
