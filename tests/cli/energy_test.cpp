@@ -42,7 +42,9 @@ TEST(EnergyCli, ALongFlightFailsThePessimisticRunAndNamesTheFirstEvent) {
   ASSERT_GE(samples.size(), 1001u);
   for (std::size_t i = 1; i < samples.size(); ++i)
     EXPECT_LE(samples[i][1].get<double>(), samples[i - 1][1].get<double>());
-  if (!nom["first_event"].is_null()) EXPECT_GT(pess["first_event"]["t_s"].get<double>(), 0.0);
+  if (!nom["first_event"].is_null()) {
+    EXPECT_GT(pess["first_event"]["t_s"].get<double>(), 0.0);
+  }
   EXPECT_LE(pess["first_event"]["t_s"].get<double>(),
             nom["first_event"].is_null() ? 1e9 : nom["first_event"]["t_s"].get<double>());
 }
