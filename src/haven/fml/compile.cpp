@@ -16,7 +16,6 @@ namespace haven::fml {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 const char* kind_name(GraphNodeKind k) {
   switch (k) {
