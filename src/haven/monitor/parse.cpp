@@ -305,9 +305,9 @@ class Parser {
         continue;
       }
       if (section_ == Section::none) {
-        error(t, fmt::format("expected a section keyword (INPUT, DEFINE, FTSPEC, PTSPEC, "
-                             "WATCHPOINTS, ACTIONPOINTS, TESTS), found {}",
-                             describe(t)));
+        diag_.error(at(t), fmt::format("expected a section keyword (INPUT, DEFINE, FTSPEC, "
+                                       "PTSPEC, WATCHPOINTS, ACTIONPOINTS, TESTS), found {}",
+                                       describe(t)));
         skip_to_next_section();
         continue;
       }
@@ -903,7 +903,10 @@ class Parser {
               "define the shared part as a macro with ':='");
       error(t, fmt::format("unknown name '{}'", t.text), core::did_you_mean(t.text, known));
     }
-    return it->second.expr;
+    // A reference carries the location of its use, so that errors point at it.
+    Expr use = *it->second.expr;
+    use.where = at(t);
+    return std::make_shared<const Expr>(std::move(use));
   }
   ExprPtr call(const Token& fn) {
     ++pos_;  // (
@@ -954,8 +957,15 @@ class Parser {
       if (kind->args[i] == ArgKind::boolean && !a->is_bool)
         diag_.error(a->where, fmt::format("argument '{}' of '{}' must be boolean",
                                           kind->arg_names[i], fn.text));
-      if (kind->args[i] == ArgKind::any && kind->output == OutputKind::same_as_input)
+      if (kind->args[i] == ArgKind::any && kind->output == OutputKind::same_as_input) {
         out_bool = a->is_bool;
+        // prev(init, x) of a boolean: init is its value at step 0, so 0 or 1
+        if (out_bool)
+          for (double p : e.params)
+            if (p != 0 && p != 1)
+              diag_.error(e.where, fmt::format("'{}' of a boolean needs 0 or 1 as '{}', not {}",
+                                               fn.text, kind->arg_names[0], p));
+      }
       e.args.push_back(a);
     }
     if (!diag_.has_errors()) {
