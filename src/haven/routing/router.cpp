@@ -4,7 +4,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <limits>
+#include <numbers>
 #include <queue>
 #include <utility>
 
@@ -100,12 +102,27 @@ std::pair<Point, Point> extent(const Polygon& polygon) {
 }
 
 // Grows one keep-out by the margin (see the header's contract).
-Polygon grow(const Polygon& input, double margin_m, double miter_limit) {
+// Round joins put their points on the circle of the buffer distance and the chords between them
+// cut inside it by a factor cos(pi / n); buffering by margin / cos(pi / n) keeps every chord at
+// least one margin away. (Boost's clipped miter joins were found closer than the margin at sharp
+// corners by the property test, so they are not used.)
+double buffer_distance(double margin_m, int points_per_circle) {
+  return margin_m / std::cos(std::numbers::pi / points_per_circle);
+}
+
+Polygon grow(const Polygon& input, double margin_m, int points_per_circle) {
   Polygon polygon = input;
   bg::correct(polygon);
   if (polygon.outer().size() < 2) {
     if (polygon.outer().empty() || margin_m <= 0.0) return {};
     return rectangle_around_segment(polygon.outer().front(), polygon.outer().front(), margin_m);
+  }
+  if (!bg::is_valid(polygon)) {
+    // Self-intersecting, spiky or otherwise broken: its convex hull covers it (conservative).
+    Polygon hull;
+    bg::convex_hull(polygon.outer(), hull);
+    bg::correct(hull);
+    polygon = hull;
   }
   const double area = std::abs(bg::area(polygon));
   Box box;
@@ -117,17 +134,13 @@ Polygon grow(const Polygon& input, double margin_m, double miter_limit) {
     const auto [a, b] = extent(polygon);
     return rectangle_around_segment(a, b, margin_m);
   }
-  if (!bg::is_valid(polygon)) {
-    Polygon hull;
-    bg::convex_hull(polygon.outer(), hull);
-    bg::correct(hull);
-    polygon = hull;
-  }
   if (margin_m <= 0.0) return polygon;
   MultiPolygon grown;
-  bg::buffer(polygon, grown, bg::strategy::buffer::distance_symmetric<double>(margin_m),
+  bg::buffer(polygon, grown,
+             bg::strategy::buffer::distance_symmetric<double>(
+                 buffer_distance(margin_m, points_per_circle)),
              bg::strategy::buffer::side_straight(),
-             bg::strategy::buffer::join_miter(std::max(miter_limit, 1.0)),
+             bg::strategy::buffer::join_round(static_cast<std::size_t>(points_per_circle)),
              bg::strategy::buffer::end_flat(), bg::strategy::buffer::point_square());
   if (grown.size() == 1) return grown.front();
   // Unexpected from Boost for one valid polygon; fall back to the hull of everything, grown as a
@@ -474,20 +487,36 @@ core::Result<Router> Router::build(const Scene& scene, const RouterOptions& opti
   impl->scene = scene;
   impl->options = options;
   const double margin = options.margin_m;
+  const int points_per_circle = std::clamp(options.points_per_circle, 8, 256);
   impl->keep_out_count = scene.keep_outs.size();
   impl->grown.reserve(scene.keep_outs.size());
   std::vector<IndexValue> values;
   for (std::size_t i = 0; i < scene.keep_outs.size(); ++i) {
-    Polygon grown = grow(scene.keep_outs[i].area, margin, options.miter_limit);
+    Polygon grown;
+    try {
+      grown = grow(scene.keep_outs[i].area, margin, points_per_circle);
+    } catch (const std::exception&) {
+      // Boost.Geometry gave up on this input: its bounding box, grown, covers it (conservative).
+      Box b;
+      bg::envelope(scene.keep_outs[i].area, b);
+      grown = rectangle_around_segment(
+          Point(b.min_corner().x(), 0.5 * (b.min_corner().y() + b.max_corner().y())),
+          Point(b.max_corner().x(), 0.5 * (b.min_corner().y() + b.max_corner().y())),
+          std::max(margin, 0.5 * (b.max_corner().y() - b.min_corner().y()) + margin));
+    }
     impl->grown.push_back(grown);
     Shape shape;
     shape.polygon = std::move(grown);
     if (!shape.polygon.outer().empty()) {
       bg::envelope(shape.polygon, shape.box);
-      Point inner;
-      bg::point_on_surface(shape.polygon, inner);
-      shape.inner = inner;
-      shape.has_inner = detail::strictly_inside(inner, shape.polygon);
+      try {
+        Point inner;
+        bg::point_on_surface(shape.polygon, inner);
+        shape.inner = inner;
+        shape.has_inner = detail::strictly_inside(inner, shape.polygon);
+      } catch (const std::exception&) {
+        shape.has_inner = false;
+      }
       values.emplace_back(shape.box, static_cast<std::uint32_t>(i));
     }
     impl->shapes.push_back(std::move(shape));
@@ -495,19 +524,23 @@ core::Result<Router> Router::build(const Scene& scene, const RouterOptions& opti
   if (scene.inclusion) {
     Polygon inclusion = *scene.inclusion;
     bg::correct(inclusion);
-    if (!bg::is_valid(inclusion)) {
+    if (inclusion.outer().size() < 4) {
+      inclusion = Polygon{};  // nothing is inside
+    } else if (!bg::is_valid(inclusion)) {
       Polygon hull;
       bg::convex_hull(inclusion.outer(), hull);
       bg::correct(hull);
       inclusion = hull;
     }
     MultiPolygon parts;
-    if (margin > 0.0) {
-      bg::buffer(inclusion, parts, bg::strategy::buffer::distance_symmetric<double>(-margin),
+    if (margin > 0.0 && !inclusion.outer().empty()) {
+      bg::buffer(inclusion, parts,
+                 bg::strategy::buffer::distance_symmetric<double>(
+                     -buffer_distance(margin, points_per_circle)),
                  bg::strategy::buffer::side_straight(),
-                 bg::strategy::buffer::join_miter(std::max(options.miter_limit, 1.0)),
+                 bg::strategy::buffer::join_round(static_cast<std::size_t>(points_per_circle)),
                  bg::strategy::buffer::end_flat(), bg::strategy::buffer::point_square());
-    } else if (std::abs(bg::area(inclusion)) > 0.0) {
+    } else if (!inclusion.outer().empty() && std::abs(bg::area(inclusion)) > 0.0) {
       parts.push_back(inclusion);
     }
     impl->grown_inclusion = parts.empty() ? Polygon{} : parts.front();

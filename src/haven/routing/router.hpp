@@ -6,10 +6,11 @@
 // - Input: keep-out polygons (others' reserved volumes, no-fly, exclusion fences, obstacles that
 //   matter at one time and altitude), an optional inclusion polygon (stay inside), a safety margin.
 //   `Router::build` grows every keep-out by the margin and shrinks the inclusion by it
-//   (Boost.Geometry buffer, miter joins: the grown polygon contains every point within the margin,
-//   so clearance >= margin exactly). Degenerate keep-outs (no area) are buffered as their outline
-//   when the margin is > 0 and dropped when it is 0 (an empty interior cannot be entered); an
-//   invalid (self-intersecting) ring is replaced by its convex hull (conservative).
+//   (Boost.Geometry buffer, round joins at margin / cos(pi / n): the grown polygon contains every
+//   point within the margin, so clearance >= margin; straight sides sit ~2 % farther). Degenerate
+//   keep-outs (no area) are buffered as their outline when the margin is > 0 and dropped when it is
+//   0 (an empty interior cannot be entered); an invalid (self-intersecting) ring is replaced by its
+//   convex hull (conservative).
 // - A route may touch a grown boundary but never enter a grown interior, and never leave the
 //   (shrunk) inclusion area.
 // - Shortest path: exact, over the visibility graph of the grown polygons' vertices, found by A*
@@ -64,7 +65,9 @@ enum class StartPolicy { shortest_way_out, reject };
 struct RouterOptions {
   double margin_m = 0.0;  // >= 0
   StartPolicy start_policy = StartPolicy::shortest_way_out;
-  double miter_limit = 2.0;  // Boost buffer miter limit (>= 1 keeps the clearance exact)
+  // Round joins of the buffer: points per full circle (8 ... 256). The buffer distance is
+  // margin / cos(pi / n) so that every chord keeps the margin: 2 % more at 16.
+  int points_per_circle = 16;
 };
 
 enum class RouteStatus {
