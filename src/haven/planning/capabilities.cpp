@@ -18,24 +18,6 @@ void intersect(std::map<std::string, fml::Range>& into,
   }
 }
 
-// Components with a present fault, closed upwards is NOT done: a fault of a sub-component
-// fails that sub-component; a function implemented by a parent component is lost only when the
-// parent itself or one of its descendants is faulty — so mark each faulty component and all its
-// ancestors.
-std::vector<bool> faulty_components(const fml::CompiledModel& model, const core::Bitset& present) {
-  std::vector<bool> faulty(model.components.size(), false);
-  for (std::size_t f = 0; f < model.faults.size() && f < present.size(); ++f) {
-    if (!present.test(f)) continue;
-    std::size_t c = model.faults[f].component;
-    std::size_t guard = 0;
-    while (c != fml::kNone && c < faulty.size() && guard++ <= faulty.size()) {
-      faulty[c] = true;
-      c = model.components[c].parent;
-    }
-  }
-  return faulty;
-}
-
 }  // namespace
 
 bool Capabilities::has(std::size_t function) const {
@@ -53,7 +35,8 @@ double Capabilities::max_of(const std::string& var) const {
 }
 
 Capabilities capabilities_for(const fml::CompiledModel& model, const core::Bitset& present,
-                              const std::vector<std::size_t>& applied, std::size_t mode) {
+                              const std::vector<std::size_t>& applied, std::size_t mode,
+                              const std::vector<AmbiguityGroup>& groups) {
   Capabilities caps;
   caps.mode = mode;
   caps.assumed_faults = present;
@@ -77,9 +60,22 @@ Capabilities capabilities_for(const fml::CompiledModel& model, const core::Bitse
   for (const auto& impact : model.impacts) {
     bool applies = false;
     bool all_mitigated = !impact.faults.empty();
-    for (std::size_t f : impact.faults) {
-      if (f < present.size() && present.test(f)) applies = true;
+    for (std::size_t f : impact.faults)
       if (f >= mitigated.size() || !mitigated.test(f)) all_mitigated = false;
+    if (impact.faults.size() == 1) {
+      const std::size_t f = impact.faults.front();
+      applies = f < present.size() && present.test(f);
+    } else {
+      // The impact of an ambiguity group: in force while such a group (or a part of it with
+      // two or more members) is still ambiguous.
+      for (const auto& g : groups) {
+        if (g.faults.size() < 2) continue;
+        bool inside = true;
+        for (std::size_t f : g.faults)
+          if (std::find(impact.faults.begin(), impact.faults.end(), f) == impact.faults.end())
+            inside = false;
+        if (inside) applies = true;
+      }
     }
     if (!applies || all_mitigated) continue;
     for (std::size_t fn : impact.lost)
@@ -93,7 +89,6 @@ Capabilities capabilities_for(const fml::CompiledModel& model, const core::Bitse
     if (model.recoveries[r].result_mode) caps.mode = *model.recoveries[r].result_mode;
   }
 
-  const auto faulty = faulty_components(model, present);
   // Evaluate the AND/OR tree bottom-up by memoised recursion (the tree is acyclic; a guard
   // against malformed input treats a revisited node as lost).
   std::vector<int> memo(n, -1);  // -1 unknown, 0 lost, 1 available, 2 in progress
@@ -103,8 +98,6 @@ Capabilities capabilities_for(const fml::CompiledModel& model, const core::Bitse
     memo[i] = 2;
     const auto& fn = model.functions[i];
     bool ok = !direct_loss[i];
-    for (std::size_t c : fn.implemented_by)
-      if (c < faulty.size() && faulty[c]) ok = false;
     if (!fn.children.empty()) {
       bool gate = fn.gate == fml::Gate::all;
       for (std::size_t ch : fn.children) {
@@ -169,7 +162,7 @@ struct MemberScore {
 Capabilities get_ac_capabilities(const fml::CompiledModel& model, const State& state,
                                  const Health& health) {
   return capabilities_for(model, assumed_faults(model, health), applied_recoveries(model, state),
-                          mode_of(model, state));
+                          mode_of(model, state), health.groups);
 }
 
 bool impacts_differ(const fml::CompiledModel& model, const Health& health,

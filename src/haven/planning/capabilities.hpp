@@ -7,10 +7,13 @@
 // intersection of their restrictions). UNKNOWN counts as good: at start-up every fault is
 // unknown and the aircraft must still be able to fly.
 //
-// Functions: a leaf is lost when a component implementing it (or one of its descendants) has a
-// present fault, or when the fault's compiled effects list it; an `all` gate needs every child,
-// an `any` gate one. Applied recoveries restore their functions and lift the impacts whose
-// faults they trigger on. Restrictions: the aircraft's limits ∩ impacts' ∩ recoveries'.
+// Functions: what each present fault takes away alone (the compiled fault_functions) and what
+// the impacts in force list as lost, then the AND/OR tree upwards: an `all` gate is lost with
+// any child, an `any` gate only with all of them (so two faults can take what neither takes
+// alone). An impact of one fault is in force when the fault is assumed present; an impact of
+// several faults (an ambiguity group's) while such a group is ambiguous. Applied recoveries
+// restore their functions and lift the impacts whose faults they trigger on. Restrictions:
+// impacts' ∩ recoveries' (the aircraft's own limits are applied by the checks).
 #include <cstddef>
 #include <limits>
 #include <map>
@@ -39,7 +42,8 @@ struct Capabilities {
 
 // `present` = faults assumed present; `applied` = indices of recoveries in force.
 Capabilities capabilities_for(const fml::CompiledModel& model, const core::Bitset& present,
-                              const std::vector<std::size_t>& applied, std::size_t mode);
+                              const std::vector<std::size_t>& applied, std::size_t mode,
+                              const std::vector<AmbiguityGroup>& groups = {});
 
 // The faults the plan must survive under `health` (see above).
 core::Bitset assumed_faults(const fml::CompiledModel& model, const Health& health);

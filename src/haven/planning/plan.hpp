@@ -27,10 +27,11 @@ struct Step {
   double speed_mps = 0;  // commanded speed for go_to
   double t_s = 0;        // predicted time at the end of the step
   double alt_agl_m = 0;
-  double soc_fraction = 0;     // nominal
-  double soc_pessimistic = 0;  // pessimistic corner
-  bool emergency = false;      // may leave the own operating volume (DA, LI)
-  bool survey = false;         // a survey leg (needs the profile's functions)
+  double soc_fraction = 0;      // nominal
+  double soc_pessimistic = 0;   // pessimistic corner
+  bool emergency = false;       // may leave the own operating volume (DA, LI)
+  bool survey = false;          // a survey leg (needs the profile's functions)
+  double maneuver_climb_m = 0;  // maneuver: climbs this much above `position` and comes back
 };
 
 struct Plan {
@@ -48,6 +49,8 @@ struct Plan {
   Position start;
   double start_t_s = 0;
   double start_soc = 0;
+  double start_soc_pessimistic = 0;  // after the −2σ of the estimate
+  double start_ground_speed_mps = 0;
 };
 
 // Plan order of decision.md: mission concluded (fewer goals lost first) < divert < land now <

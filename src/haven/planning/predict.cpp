@@ -121,9 +121,6 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
   Prediction pred;
   pred.node = node;
   Node& x = pred.node;
-  x.root = false;
-  x.exempt_volumes.clear();
-  x.below_floor = false;
   pred.polyline.push_back(node.state.position);
   bool first_leg = true;
   const bool escaping = node.root && !node.exempt_volumes.empty();
@@ -239,6 +236,7 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
         x.state.t_s += t_up + hold + t_down;
         x.state.ground_speed_mps = 0;
         push_step(StepKind::maneuver, a, 0);
+        pred.steps.back().maneuver_climb_m = a.climb_m;
         first_leg = false;
         break;
       }
@@ -275,6 +273,9 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
         break;
     }
   }
+  x.root = false;
+  x.exempt_volumes.clear();  // only the first leg out of a start inside a volume is exempt
+  x.below_floor = false;
   x.next = outcome.next;
   x.severity += outcome.severity;
   x.goals_lost += outcome.goals_lost;

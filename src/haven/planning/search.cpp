@@ -61,7 +61,8 @@ class Search {
         p.steps.push_back(s);
         p.start = root.state.position;
         p.start_t_s = root.state.t_s;
-        p.start_soc = root.state.soc_fraction;
+        p.start_soc = root.battery.soc_nominal;
+        p.start_soc_pessimistic = root.battery.soc_pessimistic;
         p.validated = true;
         best_ = p;
       }
@@ -189,7 +190,7 @@ class Search {
         stop_ = true;
         return true;
       }
-      ++evaluated_;
+      if (!fallback_) ++evaluated_;  // the fallback's few candidates are outside the budget
       const std::size_t id = record(parent_id, node.depth + 1, schema.name(), c.args);
       if (c.not_applicable) {
         set_verdict(id, Verdict::not_applicable, c.not_applicable);
@@ -252,7 +253,9 @@ class Search {
     p.duration_s = pred.node.state.t_s - problem_.state.t_s;
     p.start = problem_.state.position;
     p.start_t_s = problem_.state.t_s;
-    p.start_soc = problem_.state.soc_fraction;
+    p.start_soc = root_cache().battery.soc_nominal;
+    p.start_soc_pessimistic = root_cache().battery.soc_pessimistic;
+    p.start_ground_speed_mps = problem_.state.ground_speed_mps;
     if (options_.mode == SearchMode::best && best_ && !better(p, *best_)) {
       set_verdict(id, Verdict::accepted);
       return;
@@ -314,7 +317,8 @@ Node root_node(const Problem& problem) {
   n.state = problem.state;
   if (!std::isfinite(n.state.soc_fraction)) n.state.soc_fraction = 0;
   n.state.soc_fraction = std::clamp(n.state.soc_fraction, 0.0, 1.0);
-  n.battery = {n.state.soc_fraction, n.state.soc_fraction};
+  const double sigma = std::isfinite(n.state.soc_sigma) ? std::max(0.0, n.state.soc_sigma) : 0.0;
+  n.battery = {n.state.soc_fraction, std::max(0.0, n.state.soc_fraction - 2 * sigma)};
   n.health = problem.health;
   n.caps = get_ac_capabilities(problem.model, n.state, n.health);
   n.root = true;

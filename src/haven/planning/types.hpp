@@ -44,6 +44,7 @@ struct State {
   double ground_speed_mps = 0;
   double t_s = 0;                      // mission time; volume windows use the same clock
   double soc_fraction = 1;             // state of charge of the active battery, 0..1
+  double soc_sigma = 0;                // 1σ of that estimate; the pessimistic corner starts at −2σ
   std::string mode;                    // a mode id of the model ("auto"); empty = initial mode
   std::vector<std::string> tags_here;  // waypoint tags of the current spot (e.g. ad_allowed)
   std::vector<std::string> recoveries_used;

@@ -1,0 +1,578 @@
+// Schema-by-schema and search tests over the toy airspace (detail/test_fixtures.hpp): a
+// miniature of the paper's Section 6 with the same structure — survey at 4 m AGL inside the own
+// volume, a south pad behind a fence that needs precision altitude, a north-west pad inside
+// another aircraft's volume, a third pad farther away.
+#include <algorithm>
+
+#include <gtest/gtest.h>
+
+#include "haven/planning/capabilities.hpp"
+#include "haven/planning/detail/test_fixtures.hpp"
+#include "haven/planning/predict.hpp"
+#include "haven/planning/search.hpp"
+
+namespace haven::planning {
+namespace {
+
+using testing::Ids;
+
+struct Case {
+  fml::CompiledModel model = testing::s1000_model();
+  testing::ToyAirspace air;
+  ConstantPowerEnergy energy{1500, 1.2e6, 9.5};
+  AircraftLimits limits;
+  Mission mission;
+  State state;
+  Health health;
+  Options options;
+
+  Case() {
+    air.own.push_back({"own", -50, 250, -50, 150, 0, 40});
+    air.fences.push_back(
+        {"south_fence", -400, 600, -100, -80, 0, 500, -INFINITY, INFINITY, "precision_altitude"});
+    air.foreign.push_back({"uas2", -300, -50, 160, 400, 0, 120});
+    air.sites.push_back({"south", {100, -150, 0}, 0, true, ""});
+    air.sites.push_back({"northwest", {-150, 250, 0}, 0, true, ""});
+    air.sites.push_back({"third", {400, 300, 0}, 0, true, ""});
+    mission.id = "survey";
+    mission.allow_shortcuts = false;
+    mission.survey_functions = {"survey"};
+    const double xs[] = {0, 200, 200, 0, 0, 200};
+    const double ys[] = {0, 0, 40, 40, 80, 80};
+    for (int i = 0; i < 6; ++i) {
+      Waypoint w;
+      w.id = "w" + std::to_string(i + 1);
+      w.position = {xs[i], ys[i], 4};
+      w.speed_mps = 3;
+      w.survey = true;
+      w.ad_allowed = i % 2 == 0;
+      mission.waypoints.push_back(w);
+    }
+    mission.waypoints.erase(mission.waypoints.begin());  // the aircraft is at w1
+    state.position = {0, 0, 4};
+    state.ground_speed_mps = 0.5;
+    state.t_s = 1000;
+    state.soc_fraction = 0.8;
+    state.mode = "auto";
+    state.tags_here = {"ad_allowed"};
+    health.labels.assign(model.faults.size(), FaultLabel::good);
+  }
+  void lidar_bad() { health.labels[Ids::lidar] = FaultLabel::bad; }
+  void ambiguity() {
+    for (auto f : {Ids::lidar, Ids::baro, Ids::gps}) health.labels[f] = FaultLabel::suspect;
+    health.groups = {{{Ids::lidar, Ids::baro, Ids::gps}, {"altitude_check"}}};
+  }
+  Problem problem() const { return {model, mission, state, health, air, energy, limits}; }
+  Decision decide() const { return planning::decide(problem(), options); }
+  Context ctx() const { return {model, mission, air, energy, limits, options}; }
+};
+
+std::vector<const TraceNode*> nodes_of(const Trace& t, std::string_view schema) {
+  std::vector<const TraceNode*> out;
+  for (const auto& n : t.nodes)
+    if (n.schema == schema) out.push_back(&n);
+  return out;
+}
+
+const TraceNode* node_with(const Trace& t, std::string_view schema, std::string_view key,
+                           std::string_view value) {
+  for (const auto& n : t.nodes)
+    if (n.schema == schema) {
+      auto it = n.args.find(std::string(key));
+      if (it != n.args.end() && it->second == value) return &n;
+    }
+  return nullptr;
+}
+
+// --- capabilities ---------------------------------------------------------------------------
+
+TEST(Capabilities, LidarBadLosesPrecisionAltitudeAndSurveyAndRaisesTheFloor) {
+  Case c;
+  c.lidar_bad();
+  auto caps = get_ac_capabilities(c.model, c.state, c.health);
+  EXPECT_FALSE(caps.has(c.model.function_index("precision_altitude")));
+  EXPECT_FALSE(caps.has(c.model.function_index("survey")));
+  EXPECT_TRUE(caps.has(c.model.function_index("altitude")));  // any-gate: baro and GPS remain
+  EXPECT_TRUE(caps.has(c.model.function_index("navigation")));
+  EXPECT_DOUBLE_EQ(caps.min_of("alt_agl_m"), 9.144);
+}
+
+TEST(Capabilities, AmbiguityIsTheWorstCaseOverItsMembers) {
+  Case c;
+  c.ambiguity();
+  auto caps = get_ac_capabilities(c.model, c.state, c.health);
+  EXPECT_FALSE(caps.has(c.model.function_index("precision_altitude")));
+  EXPECT_FALSE(caps.has(c.model.function_index("baro_altitude")));
+  EXPECT_FALSE(caps.has(c.model.function_index("gps_altitude")));
+  EXPECT_FALSE(caps.has(c.model.function_index("altitude")));  // every member assumed at once
+  EXPECT_DOUBLE_EQ(caps.min_of("alt_agl_m"), 9.144);
+  EXPECT_TRUE(impacts_differ(c.model, c.health, c.health.groups[0], c.state));
+  EXPECT_EQ(worst_member(c.model, c.health, c.health.groups[0], c.state), Ids::lidar);
+}
+
+TEST(Capabilities, RecoveryRestoresItsFunctionsAndLiftsTheImpact) {
+  Case c;
+  c.model = testing::s1000_model(true);
+  c.lidar_bad();
+  c.state.recoveries_used = {"backup_lidar"};
+  auto caps = get_ac_capabilities(c.model, c.state, c.health);
+  EXPECT_TRUE(caps.has(c.model.function_index("survey")));
+  EXPECT_EQ(caps.min_of("alt_agl_m"), -std::numeric_limits<double>::infinity());
+}
+
+TEST(Capabilities, OrGateNeedsAllChildrenLost) {
+  Case c;
+  c.health.labels[Ids::battery] = FaultLabel::bad;
+  auto caps = get_ac_capabilities(c.model, c.state, c.health);
+  EXPECT_FALSE(caps.has(c.model.function_index("main_power")));
+  EXPECT_TRUE(caps.has(c.model.function_index("propulsion")));
+  EXPECT_DOUBLE_EQ(caps.max_of("climb_rate_mps"), 1.0);
+}
+
+// --- each schema alone ------------------------------------------------------------------------
+
+struct Expanded {
+  std::vector<Candidate> candidates;
+};
+
+Expanded expand(const Case& c, const Schema& s, const Node& node) {
+  Expanded e;
+  auto ctx = c.ctx();
+  s.expand(ctx, node, [&](Candidate&& cand) {
+    e.candidates.push_back(std::move(cand));
+    return false;
+  });
+  return e;
+}
+
+TEST(Schema, DoneAppliesOnlyWhenNoWaypointRemains) {
+  Case c;
+  auto s = make_done_schema();
+  auto root = root_node(c.problem());
+  auto e = expand(c, *s, root);
+  ASSERT_EQ(e.candidates.size(), 1u);
+  ASSERT_TRUE(e.candidates[0].not_applicable);
+  EXPECT_EQ(e.candidates[0].not_applicable->check, "waypoints_remain");
+  root.next = c.mission.waypoints.size();
+  e = expand(c, *s, root);
+  ASSERT_EQ(e.candidates.size(), 1u);
+  EXPECT_FALSE(e.candidates[0].not_applicable);
+  EXPECT_EQ(e.candidates[0].outcome.terminal, Terminal::mission_complete);
+}
+
+TEST(Schema, FollowPlanNeedsTheSurveyFunctions) {
+  Case c;
+  auto s = make_follow_plan_schema();
+  auto e = expand(c, *s, root_node(c.problem()));
+  ASSERT_EQ(e.candidates.size(), 1u);
+  EXPECT_FALSE(e.candidates[0].not_applicable);
+  EXPECT_EQ(e.candidates[0].args.at("waypoint"), "w2");
+  c.lidar_bad();
+  e = expand(c, *s, root_node(c.problem()));
+  ASSERT_TRUE(e.candidates[0].not_applicable);
+  EXPECT_EQ(e.candidates[0].not_applicable->check, "requires_function");
+  EXPECT_NE(e.candidates[0].not_applicable->detail.find("survey"), std::string::npos);
+}
+
+TEST(Schema, ActiveDiagnosisNeedsADifferingGroupAndItsConditions) {
+  Case c;
+  auto s = make_active_diagnosis_schema();
+  auto e = expand(c, *s, root_node(c.problem()));
+  ASSERT_EQ(e.candidates.size(), 1u);
+  EXPECT_EQ(e.candidates[0].not_applicable->check, "no_ambiguity");
+  c.ambiguity();
+  e = expand(c, *s, root_node(c.problem()));
+  ASSERT_EQ(e.candidates.size(), 1u);
+  ASSERT_FALSE(e.candidates[0].not_applicable);
+  EXPECT_EQ(e.candidates[0].args.at("procedure"), "altitude_check");
+  EXPECT_EQ(e.candidates[0].args.at("at"), "here");
+  EXPECT_EQ(e.candidates[0].args.at("worst_outcome"), "autopilot.lidar.stuck");
+  ASSERT_TRUE(e.candidates[0].outcome.health);
+  EXPECT_EQ(e.candidates[0].outcome.health->labels[Ids::lidar], FaultLabel::bad);
+  EXPECT_EQ(e.candidates[0].outcome.health->labels[Ids::baro], FaultLabel::good);
+  // Not tagged here: the first upcoming ad_allowed waypoint (w3) is chosen.
+  c.state.tags_here.clear();
+  e = expand(c, *s, root_node(c.problem()));
+  ASSERT_FALSE(e.candidates[0].not_applicable);
+  EXPECT_EQ(e.candidates[0].args.at("at"), "w3");
+  // Too low everywhere: the procedure needs alt_agl_m ≥ 2.
+  for (auto& w : c.mission.waypoints) w.position.alt_amsl_m = 1;
+  c.state.position.alt_amsl_m = 1;
+  c.state.tags_here = {"ad_allowed"};
+  e = expand(c, *s, root_node(c.problem()));
+  ASSERT_TRUE(e.candidates[0].not_applicable);
+  EXPECT_EQ(e.candidates[0].not_applicable->check, "conditions");
+  // Flown twice already (the default limit when the model sets none).
+  c = Case();
+  c.ambiguity();
+  c.state.procedures_flown["altitude_check"] = 2;
+  e = expand(c, *s, root_node(c.problem()));
+  EXPECT_EQ(e.candidates[0].not_applicable->check, "repetition");
+}
+
+TEST(Schema, ActiveDiagnosisIsNotOfferedWhenMembersLeaveTheSameCapabilities) {
+  Case c;
+  c.model.fault_functions[Ids::baro] = c.model.fault_functions[Ids::gps] = {{}, {}};
+  c.model.functions[1].implemented_by.clear();
+  c.model.functions[2].implemented_by.clear();
+  for (auto f : {Ids::baro, Ids::gps}) c.health.labels[f] = FaultLabel::suspect;
+  c.health.groups = {{{Ids::baro, Ids::gps}, {"altitude_check"}}};
+  auto e = expand(c, *make_active_diagnosis_schema(), root_node(c.problem()));
+  ASSERT_EQ(e.candidates.size(), 1u);
+  EXPECT_EQ(e.candidates[0].not_applicable->check, "same_impacts");
+}
+
+TEST(Schema, ReconfigureNeedsATriggerAndRunsOnce) {
+  Case c;
+  auto s = make_reconfigure_schema();
+  auto e = expand(c, *s, root_node(c.problem()));
+  ASSERT_EQ(e.candidates.size(), 1u);
+  EXPECT_EQ(e.candidates[0].not_applicable->check, "trigger");
+  c.health.labels[Ids::battery] = FaultLabel::bad;
+  e = expand(c, *s, root_node(c.problem()));
+  ASSERT_FALSE(e.candidates[0].not_applicable);
+  EXPECT_EQ(e.candidates[0].outcome.add_recoveries, std::vector<std::string>{"backup_battery"});
+  c.state.recoveries_used = {"backup_battery"};
+  e = expand(c, *s, root_node(c.problem()));
+  EXPECT_EQ(e.candidates[0].not_applicable->check, "repetition");
+  c.state.recoveries_used.clear();
+  c.state.mode = "manual";
+  e = expand(c, *s, root_node(c.problem()));
+  EXPECT_EQ(e.candidates[0].not_applicable->check, "conditions");
+}
+
+TEST(Schema, ShortcutObeysProfileNoSkipAndTheFinalDestination) {
+  Case c;
+  auto s = make_shortcut_schema();
+  auto e = expand(c, *s, root_node(c.problem()));
+  EXPECT_EQ(e.candidates[0].not_applicable->check, "profile");
+  c.mission.allow_shortcuts = true;
+  e = expand(c, *s, root_node(c.problem()));
+  ASSERT_FALSE(e.candidates[0].not_applicable);
+  EXPECT_EQ(e.candidates[0].args.at("skip"), "w2");
+  EXPECT_EQ(e.candidates[0].outcome.goals_lost, 1);
+  c.mission.waypoints[0].no_skip = true;
+  e = expand(c, *s, root_node(c.problem()));
+  EXPECT_EQ(e.candidates[0].not_applicable->check, "no_skip");
+  auto root = root_node(c.problem());
+  root.next = c.mission.waypoints.size() - 1;
+  e = expand(c, *s, root);
+  EXPECT_EQ(e.candidates[0].not_applicable->check, "final");
+}
+
+TEST(Schema, DivertOffersEverySiteByDistanceAndSkipsUnusableOnes) {
+  Case c;
+  c.air.sites[0].usable = false;
+  c.air.sites[0].unusable_reason = "inside no-fly zone nf";
+  auto e = expand(c, *make_divert_schema(), root_node(c.problem()));
+  ASSERT_EQ(e.candidates.size(), 3u);
+  EXPECT_EQ(e.candidates[0].args.at("site"), "south");
+  EXPECT_EQ(e.candidates[0].not_applicable->check, "site_unusable");
+  EXPECT_EQ(e.candidates[1].args.at("site"), "northwest");
+  EXPECT_EQ(e.candidates[2].args.at("site"), "third");
+  EXPECT_EQ(e.candidates[2].outcome.terminal, Terminal::divert);
+}
+
+TEST(Schema, DivertCutsSitesTheBatteryCannotReach) {
+  Case c;
+  c.state.soc_fraction = 0.21;
+  auto e = expand(c, *make_divert_schema(), root_node(c.problem()));
+  ASSERT_FALSE(e.candidates.empty());
+  for (const auto& cand : e.candidates) {
+    ASSERT_TRUE(cand.not_applicable);
+    EXPECT_EQ(cand.not_applicable->check, "energy_to_land");
+  }
+}
+
+TEST(Schema, LandNowAndParachuteActOnlyAtTheRoot) {
+  EXPECT_TRUE(make_land_now_schema()->root_only());
+  EXPECT_TRUE(make_parachute_schema()->root_only());
+  EXPECT_FALSE(make_divert_schema()->root_only());
+  Case c;
+  auto e = expand(c, *make_land_now_schema(), root_node(c.problem()));
+  ASSERT_GE(e.candidates.size(), 2u);
+  EXPECT_EQ(e.candidates[0].args.at("spot"), "below");
+  e = expand(c, *make_parachute_schema(), root_node(c.problem()));
+  ASSERT_EQ(e.candidates.size(), 1u);
+  EXPECT_EQ(e.candidates[0].outcome.terminal, Terminal::parachute);
+  EXPECT_EQ(e.candidates[0].outcome.severity, 4);
+}
+
+TEST(SchemaSet, Table1OrderAndExtensionWithoutTouchingTheSearch) {
+  auto set = table1_schemas();
+  std::vector<std::string> names;
+  for (const auto& s : set.schemas()) names.emplace_back(s->name());
+  EXPECT_EQ(names, (std::vector<std::string>{"done", "FP", "AD", "R", "S", "DA", "LI", "P"}));
+  // A user schema: loiter in place (a go_to to here), tried before DA.
+  struct Loiter final : Schema {
+    std::string_view name() const override { return "LOITER"; }
+    void expand(const Context&, const Node& node,
+                const std::function<bool(Candidate&&)>& emit) const override {
+      Candidate c;
+      Position up = node.state.position;
+      up.alt_amsl_m = 12;
+      c.outcome.actions.push_back({ActionKind::go_to, "hold", up, 0, false});
+      c.outcome.terminal = Terminal::land_now;
+      c.outcome.severity = 1;
+      emit(std::move(c));
+    }
+  };
+  set.insert_before("DA", std::make_unique<Loiter>());
+  Case c;
+  c.lidar_bad();
+  auto d = decide(c.problem(), c.options, set);
+  ASSERT_FALSE(d.plan.schemas.empty());
+  EXPECT_EQ(d.plan.schemas.front(), "LOITER");
+}
+
+// --- forward prediction and checks --------------------------------------------------------------
+
+TEST(Predict, LegThroughAnActiveReservedVolumeIsRejectedWithPlaceAndTime) {
+  Case c;
+  c.air.foreign.push_back({"uas3", 90, 110, -10, 10, 0, 100, 1000, 2000});
+  auto root = root_node(c.problem());
+  Outcome o;
+  o.actions.push_back({ActionKind::go_to, "x", {200, 0, 4}, 2, false});
+  auto ctx = c.ctx();
+  auto p = predict_forward(ctx, root, o, "FP");
+  ASSERT_FALSE(p);
+  EXPECT_EQ(p.error().check, "reserved_volume");
+  EXPECT_NEAR(p.error().where.east_m, 90, 1e-6);
+  EXPECT_NEAR(p.error().t_s, 1000 + 90 / 2.0, 1e-6);
+  // The same volume outside its window does not matter.
+  c.air.foreign.back().t0 = 5000;
+  c.air.foreign.back().t1 = 6000;
+  EXPECT_TRUE(predict_forward(ctx, root, o, "FP"));
+}
+
+TEST(Predict, BelowTheFloorTheFirstLegClimbsOutStraightUp) {
+  Case c;
+  c.lidar_bad();
+  auto root = root_node(c.problem());
+  Outcome o;
+  o.emergency = true;
+  o.actions.push_back({ActionKind::go_to, "x", {100, 0, 15}, 0, false});
+  auto ctx = c.ctx();
+  auto p = predict_forward(ctx, root, o, "DA");
+  ASSERT_TRUE(p) << p.error().check << ": " << p.error().detail;
+  ASSERT_EQ(p->steps.size(), 2u);
+  EXPECT_EQ(p->steps[0].label, "climb_out");
+  EXPECT_DOUBLE_EQ(p->steps[0].position.east_m, 0);
+  EXPECT_GE(p->steps[0].alt_agl_m, 9.144);
+  // A survey leg back down to 4 m is still refused.
+  Outcome low;
+  low.actions.push_back({ActionKind::go_to, "w2", {200, 0, 4}, 3, true});
+  auto q = predict_forward(ctx, root, low, "FP");
+  ASSERT_FALSE(q);
+  EXPECT_EQ(q.error().check, "min_agl");
+}
+
+TEST(Predict, OwnVolumeHoldsOutsideEmergencies) {
+  Case c;
+  auto root = root_node(c.problem());
+  Outcome o;
+  o.actions.push_back({ActionKind::go_to, "x", {400, 0, 10}, 0, false});
+  auto ctx = c.ctx();
+  auto p = predict_forward(ctx, root, o, "FP");
+  ASSERT_FALSE(p);
+  EXPECT_EQ(p.error().check, "own_volume");
+  o.emergency = true;
+  EXPECT_TRUE(predict_forward(ctx, root, o, "DA"));
+}
+
+TEST(Predict, LandingNeedsTheLandingReserve) {
+  Case c;
+  c.state.soc_fraction = 0.22;
+  auto root = root_node(c.problem());
+  Outcome o;
+  o.emergency = true;
+  Action land;
+  land.kind = ActionKind::land;
+  o.actions.push_back(land);
+  auto ctx = c.ctx();
+  auto p = predict_forward(ctx, root, o, "LI");
+  ASSERT_FALSE(p);
+  EXPECT_EQ(p.error().check, "landing_reserve");
+}
+
+// --- the case study ---------------------------------------------------------------------------
+
+TEST(CaseStudy, WithTheAltitudeAmbiguityThePlanStartsWithTheAltitudeCheck) {
+  Case c;
+  c.ambiguity();
+  for (auto mode : {SearchMode::first, SearchMode::best}) {
+    c.options.mode = mode;
+    auto d = c.decide();
+    ASSERT_FALSE(d.plan.schemas.empty());
+    EXPECT_EQ(d.plan.schemas.front(), "AD");
+    ASSERT_FALSE(d.plan.steps.empty());
+    EXPECT_EQ(d.plan.steps.front().kind, StepKind::maneuver);
+    EXPECT_EQ(d.plan.steps.front().label, "altitude_check");
+    // Planned for the worst outcome (LIDAR): then a divert to the third pad.
+    EXPECT_EQ(d.plan.terminal, Terminal::divert);
+    EXPECT_EQ(d.plan.site, "third");
+  }
+}
+
+TEST(CaseStudy, WithLidarBadTheDmDivertsToTheThirdPadForTheRightReasons) {
+  Case c;
+  c.lidar_bad();
+  auto d = c.decide();
+  EXPECT_EQ(d.status, SearchStatus::found);
+  EXPECT_EQ(d.plan.terminal, Terminal::divert);
+  EXPECT_EQ(d.plan.site, "third");
+  EXPECT_EQ(d.plan.schemas, std::vector<std::string>{"DA"});
+  EXPECT_EQ(d.plan.severity, 2);
+  auto fp = nodes_of(d.trace, "FP");
+  ASSERT_EQ(fp.size(), 1u);
+  EXPECT_EQ(fp[0]->verdict, Verdict::not_applicable);
+  EXPECT_EQ(fp[0]->rejection->check, "requires_function");
+  auto r = nodes_of(d.trace, "R");
+  ASSERT_FALSE(r.empty());
+  EXPECT_NE(r[0]->verdict, Verdict::accepted);
+  auto s = nodes_of(d.trace, "S");
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(s[0]->rejection->check, "profile");
+  auto south = node_with(d.trace, "DA", "site", "south");
+  ASSERT_NE(south, nullptr);
+  EXPECT_EQ(south->verdict, Verdict::rejected);
+  EXPECT_EQ(south->rejection->check, "fence");
+  EXPECT_NE(south->rejection->detail.find("precision_altitude"), std::string::npos);
+  auto nw = node_with(d.trace, "DA", "site", "northwest");
+  ASSERT_NE(nw, nullptr);
+  EXPECT_EQ(nw->verdict, Verdict::rejected);
+  EXPECT_EQ(nw->rejection->check, "reserved_volume");
+  auto third = node_with(d.trace, "DA", "site", "third");
+  ASSERT_NE(third, nullptr);
+  EXPECT_EQ(third->verdict, Verdict::chosen);
+  EXPECT_FALSE(third->route.empty());
+  EXPECT_TRUE(nodes_of(d.trace, "LI").empty());  // never needed
+}
+
+TEST(CaseStudy, NoFenceSendsItToTheSouthPad) {
+  Case c;
+  c.lidar_bad();
+  c.air.fences.clear();
+  EXPECT_EQ(c.decide().plan.site, "south");
+}
+
+TEST(CaseStudy, NoOtherAircraftSendsItToTheNorthWestPadWhenShorter) {
+  Case c;
+  c.lidar_bad();
+  c.air.foreign.clear();
+  auto d = c.decide();
+  EXPECT_EQ(d.plan.site, "northwest");
+}
+
+TEST(CaseStudy, ASecondLidarReconfiguresAndTheSurveyGoesOn) {
+  Case c;
+  c.model = testing::s1000_model(true);
+  c.health.labels.assign(c.model.faults.size(), FaultLabel::good);
+  c.lidar_bad();
+  auto d = c.decide();
+  EXPECT_EQ(d.plan.terminal, Terminal::mission_complete);
+  ASSERT_GE(d.plan.schemas.size(), 2u);
+  EXPECT_EQ(d.plan.schemas[0], "R");
+  EXPECT_EQ(d.plan.schemas[1], "FP");
+}
+
+TEST(CaseStudy, TooLittleBatteryLandsImmediately) {
+  Case c;
+  c.lidar_bad();
+  c.state.soc_fraction = 0.33;
+  auto d = c.decide();
+  EXPECT_EQ(d.plan.terminal, Terminal::land_now);
+  EXPECT_EQ(d.plan.schemas, std::vector<std::string>{"LI"});
+}
+
+TEST(CaseStudy, NowhereSafeMeansParachute) {
+  Case c;
+  c.lidar_bad();
+  c.state.soc_fraction = 0.05;
+  auto d = c.decide();
+  EXPECT_EQ(d.plan.terminal, Terminal::parachute);
+  EXPECT_EQ(d.status, SearchStatus::infeasible);
+}
+
+TEST(CaseStudy, HealthyAircraftFinishesTheSurvey) {
+  Case c;
+  auto d = c.decide();
+  EXPECT_EQ(d.plan.terminal, Terminal::mission_complete);
+  EXPECT_EQ(d.plan.schemas.size(), c.mission.waypoints.size() + 1);
+  EXPECT_EQ(d.plan.severity, 0);
+}
+
+// --- search contract ----------------------------------------------------------------------------
+
+TEST(Search, ANodeBudgetOfOneStillAnswersWithTheFallback) {
+  Case c;
+  c.lidar_bad();
+  c.options.budget.max_nodes = 1;
+  auto d = c.decide();
+  EXPECT_EQ(d.status, SearchStatus::timeout);
+  EXPECT_TRUE(d.plan.terminal == Terminal::land_now || d.plan.terminal == Terminal::parachute);
+}
+
+TEST(Search, TheDeadlineIsTheCallersClock) {
+  Case c;
+  c.lidar_bad();
+  double fake_now = 0;
+  c.options.budget.now_s = [&] { return fake_now += 1; };  // every look costs a second
+  c.options.budget.deadline_s = 3;
+  auto d = c.decide();
+  EXPECT_EQ(d.status, SearchStatus::timeout);
+  EXPECT_LE(d.trace.expanded, 3u);
+}
+
+TEST(Search, ValidatorRejectionsAreNeverEmitted) {
+  Case c;
+  c.lidar_bad();
+  c.options.checker = [](const Plan& p) {
+    std::vector<Rejection> v;
+    if (p.site == "third") v.push_back({"test", "refused by the test checker", {}, 0});
+    return v;
+  };
+  auto d = c.decide();
+  EXPECT_NE(d.plan.site, "third");
+  EXPECT_GE(d.validator_rejections, 1u);
+  EXPECT_TRUE(d.plan.validated);
+}
+
+TEST(Search, BestModePrefersTheLargerMarginAmongEqualPlans) {
+  Case c;
+  c.lidar_bad();
+  c.air.fences.clear();
+  c.air.foreign.clear();
+  c.options.mode = SearchMode::best;
+  auto d = c.decide();
+  EXPECT_EQ(d.plan.terminal, Terminal::divert);
+  EXPECT_EQ(d.plan.site, "south");  // nearest: the most charge left
+}
+
+TEST(Search, StartInsideAReservedVolumeLeavesIt) {
+  Case c;
+  c.lidar_bad();
+  c.air.foreign.push_back({"popup", -20, 20, -20, 20, 0, 50});
+  auto d = c.decide();
+  EXPECT_NE(d.plan.terminal, Terminal::parachute);
+  EXPECT_EQ(d.plan.site, "third");
+}
+
+TEST(Search, EmptyMissionIsConcluded) {
+  Case c;
+  c.mission.waypoints.clear();
+  auto d = c.decide();
+  EXPECT_EQ(d.plan.terminal, Terminal::mission_complete);
+  EXPECT_TRUE(d.plan.steps.empty());
+}
+
+TEST(Search, NonFiniteStateIsNeverACrash) {
+  Case c;
+  c.state.position.east_m = std::numeric_limits<double>::quiet_NaN();
+  c.state.soc_fraction = std::numeric_limits<double>::infinity();
+  auto d = c.decide();
+  EXPECT_EQ(d.plan.terminal, Terminal::parachute);
+}
+
+}  // namespace
+}  // namespace haven::planning

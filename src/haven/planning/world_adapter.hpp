@@ -1,0 +1,81 @@
+#pragma once
+// Adapters from the other modules' types to the planner's ports and inputs:
+//   WorldAirspace     Airspace over world::World's indexed queries and routing::Router
+//   PrognosticsEnergy EnergyModel over prognostics' power model and battery (nominal + corner)
+//   mission_from_plan / limits_from_aircraft / health_from_diagnosis
+// They hold references: the world, aircraft and model must outlive them.
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "haven/diagnosis/diagnosis.hpp"
+#include "haven/fml/compiled_model.hpp"
+#include "haven/planning/environment.hpp"
+#include "haven/planning/types.hpp"
+#include "haven/prognostics/aircraft.hpp"
+#include "haven/routing/router.hpp"
+#include "haven/world/world.hpp"
+
+namespace haven::planning {
+
+struct AirspaceOptions {
+  double route_margin_m = 5;           // keep-outs grown by this for generated routes
+  std::size_t route_alternatives = 3;  // generated routes beyond the shortest
+  double horizon_s = 1800;             // a volume active within [t, t + horizon] is a keep-out
+  double terrain_step_m = 10;          // sampling of the terrain ceiling check
+};
+
+class WorldAirspace final : public Airspace {
+ public:
+  explicit WorldAirspace(const world::World& world, AirspaceOptions options = {});
+  ~WorldAirspace() override;
+
+  double terrain_amsl_m(double east_m, double north_m) const override;
+  TerrainProfile terrain_along(const Leg& leg) const override;
+  std::optional<Hit> first_obstacle(const Leg& leg) const override;
+  std::optional<Hit> first_foreign_volume(const Leg& leg,
+                                          const std::vector<std::string>& exempt) const override;
+  std::optional<Hit> leaves_own_volume(const Leg& leg) const override;
+  std::vector<FenceCrossing> fence_crossings(const Leg& leg) const override;
+  std::vector<std::string> foreign_volumes_at(const Position& p, double t_s) const override;
+  std::vector<LandingSiteInfo> landing_sites(const Position& from) const override;
+  std::vector<Route> routes(const LandingSiteInfo& site, const Position& from, double t_s,
+                            double cruise_agl_m) const override;
+
+  const world::World& world() const { return world_; }
+
+ private:
+  const world::World& world_;
+  AirspaceOptions options_;
+  bool has_own_volume_ = false;
+  // Routers by the set of keep-outs they were built for (built once per decision and set).
+  mutable std::map<std::vector<std::string>, std::shared_ptr<routing::Router>> routers_;
+};
+
+class PrognosticsEnergy final : public EnergyModel {
+ public:
+  explicit PrognosticsEnergy(const prognostics::Aircraft& aircraft);
+  SegmentEnergy fly(const Battery& start, double horizontal_m, double speed_mps, double climb_m,
+                    double vertical_rate_mps, double hover_s) const override;
+  double min_soc_for_distance(double distance_m, double max_speed_mps) const override;
+
+ private:
+  const prognostics::Aircraft& aircraft_;
+  prognostics::Predictor predictor_;
+  prognostics::Limits nominal_;
+  prognostics::Limits pessimistic_;
+  prognostics::Perturbation corner_;
+};
+
+// The remaining mission from `first` on (an index into the plan's waypoints).
+Mission mission_from_plan(const world::FlightPlan& plan, std::size_t first = 0);
+
+AircraftLimits limits_from_aircraft(const prognostics::Aircraft& aircraft);
+
+// Labels per fault and the groups with their procedures, best-ranked first.
+Health health_from_diagnosis(const diagnosis::Diagnosis& diagnosis,
+                             const fml::CompiledModel& model);
+
+}  // namespace haven::planning
