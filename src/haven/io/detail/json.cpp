@@ -8,8 +8,8 @@
 namespace haven::io::detail {
 
 const JsonValue* JsonValue::find(std::string_view key) const {
-  for (const auto& [k, v] : members) {
-    if (k == key) return &v;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    if (keys[i] == key) return &values[i];
   }
   return nullptr;
 }
@@ -158,8 +158,11 @@ class Parser {
       JsonValue v;
       if (!value(v, depth + 1)) return false;
       bool seen = false;
-      for (const auto& m : out.members) seen = seen || m.first == key;
-      if (!seen) out.members.emplace_back(std::move(key), std::move(v));
+      for (const auto& k : out.keys) seen = seen || k == key;
+      if (!seen) {
+        out.keys.push_back(std::move(key));
+        out.values.push_back(std::move(v));
+      }
       skip_ws();
       if (pos_ < text_.size() && text_[pos_] == ',') {
         advance();

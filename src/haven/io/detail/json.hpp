@@ -20,8 +20,11 @@ struct JsonValue {
   bool boolean = false;
   double number = 0.0;
   std::string string;
-  std::vector<JsonValue> items;                            // array
-  std::vector<std::pair<std::string, JsonValue>> members;  // object, in file order
+  std::vector<JsonValue> items;  // array
+  // Object members in file order: keys[i] → values[i] (two vectors, because a vector of
+  // pair<string, JsonValue> needs JsonValue complete here).
+  std::vector<std::string> keys;
+  std::vector<JsonValue> values;
   std::uint32_t line = 0;
   std::uint32_t column = 0;
 
