@@ -206,10 +206,12 @@ std::vector<core::Bitset> propagate(const PropagationGraph& g, std::size_t mode,
       }
     }
   }
+  // Fault nodes never held a set (a fault's set is itself); give them one only when asked for
+  // everything: 10^5 faults × 10^5 bits would be a gigabyte.
   for (std::size_t v = 0; v < n; ++v)
-    if (value[v].size() == 0 && (keep(v) || g.nodes[v].kind == GraphNodeKind::fault)) {
+    if (value[v].size() == 0 && keep(v)) {
       value[v] = core::Bitset(fault_count);
-      if (g.nodes[v].kind == GraphNodeKind::fault && keep_all) value[v].set(g.nodes[v].item);
+      if (g.nodes[v].kind == GraphNodeKind::fault) value[v].set(g.nodes[v].item);
     }
   return value;
 }
