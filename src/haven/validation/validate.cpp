@@ -1,0 +1,432 @@
+#include "haven/validation/validate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include <boost/geometry/algorithms/covered_by.hpp>
+#include <boost/geometry/algorithms/within.hpp>
+#include <fmt/format.h>
+
+namespace haven::validation {
+
+namespace {
+
+namespace bg = boost::geometry;
+using planning::Position;
+using planning::Step;
+using planning::StepKind;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+bool finite(const Position& p) {
+  return std::isfinite(p.east_m) && std::isfinite(p.north_m) && std::isfinite(p.alt_amsl_m);
+}
+
+// What the validator believes the aircraft can do: its own reading of the model (not the
+// planner's capabilities code). Faults assumed present: BAD, SUSPECT, and every group member.
+struct Belief {
+  double floor_agl_m = -kInf;
+  double ceiling_agl_m = kInf;
+  double max_speed_mps = kInf;
+  double max_climb_mps = kInf;
+  double max_descent_mps = kInf;
+  std::set<std::string> available;  // function ids
+};
+
+Belief believe(const fml::CompiledModel* model, const planning::Health* health,
+               const std::set<std::string>& recoveries) {
+  Belief b;
+  if (!model) return b;
+  const std::size_t nf = model->faults.size();
+  std::vector<bool> present(nf, false);
+  if (health) {
+    for (std::size_t f = 0; f < health->labels.size() && f < nf; ++f)
+      present[f] = health->labels[f] == planning::FaultLabel::bad ||
+                   health->labels[f] == planning::FaultLabel::suspect;
+    for (const auto& g : health->groups)
+      for (std::size_t f : g.faults)
+        if (f < nf) present[f] = true;
+  }
+  std::vector<bool> handled(nf, false);
+  std::set<std::size_t> restored;
+  for (const auto& r : model->recoveries) {
+    if (!recoveries.count(r.id)) continue;
+    for (std::size_t f : r.trigger)
+      if (f < nf) handled[f] = true;
+    restored.insert(r.restores.begin(), r.restores.end());
+  }
+  const std::size_t nfn = model->functions.size();
+  std::vector<bool> lost(nfn, false);
+  auto restrict_with = [&](const std::map<std::string, fml::Range>& ranges) {
+    for (const auto& [var, r] : ranges) {
+      if (var == "alt_agl_m") {
+        if (r.min) b.floor_agl_m = std::max(b.floor_agl_m, *r.min);
+        if (r.max) b.ceiling_agl_m = std::min(b.ceiling_agl_m, *r.max);
+      } else if (var == "ground_speed_mps" || var == "speed_mps" || var == "airspeed_mps") {
+        if (r.max) b.max_speed_mps = std::min(b.max_speed_mps, *r.max);
+      } else if (var == "climb_rate_mps") {
+        if (r.max) b.max_climb_mps = std::min(b.max_climb_mps, *r.max);
+      } else if (var == "descent_rate_mps") {
+        if (r.max) b.max_descent_mps = std::min(b.max_descent_mps, *r.max);
+      }
+    }
+  };
+  for (std::size_t f = 0; f < nf; ++f) {
+    if (!present[f]) continue;
+    if (f < model->fault_functions.size())
+      for (std::size_t fn : model->fault_functions[f].lost)
+        if (fn < nfn) lost[fn] = true;
+  }
+  for (const auto& imp : model->impacts) {
+    bool any = false, all_handled = !imp.faults.empty();
+    for (std::size_t f : imp.faults)
+      if (f >= nf || !handled[f]) all_handled = false;
+    if (imp.faults.size() == 1) {
+      any = imp.faults[0] < nf && present[imp.faults[0]];
+    } else if (health) {
+      // A group's impact holds while a group of two or more of its faults is ambiguous.
+      for (const auto& g : health->groups) {
+        if (g.faults.size() < 2) continue;
+        const std::set<std::size_t> mine(imp.faults.begin(), imp.faults.end());
+        bool sub = true;
+        for (std::size_t f : g.faults) sub = sub && mine.count(f) > 0;
+        any = any || sub;
+      }
+    }
+    if (!any || all_handled) continue;
+    for (std::size_t fn : imp.lost)
+      if (fn < nfn) lost[fn] = true;
+    restrict_with(imp.restrict);
+  }
+  for (const auto& r : model->recoveries)
+    if (recoveries.count(r.id)) restrict_with(r.restrict);
+  // Fixed point over the AND/OR tree: start with everything available, remove until stable.
+  std::vector<bool> up(nfn, true);
+  for (std::size_t i = 0; i < nfn; ++i)
+    if (lost[i]) up[i] = false;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::size_t i = 0; i < nfn; ++i) {
+      const auto& fn = model->functions[i];
+      if (!up[i] || fn.children.empty()) continue;
+      std::size_t ok = 0, total = 0;
+      for (std::size_t ch : fn.children)
+        if (ch < nfn) {
+          ++total;
+          ok += up[ch] ? 1 : 0;
+        }
+      const bool holds = fn.gate == fml::Gate::all ? ok == total : ok > 0;
+      if (!holds) {
+        up[i] = false;
+        changed = true;
+      }
+    }
+  }
+  for (std::size_t i : restored)
+    if (i < nfn) up[i] = true;
+  for (std::size_t i = 0; i < nfn; ++i)
+    if (up[i]) b.available.insert(model->functions[i].id);
+  return b;
+}
+
+bool emergency_schema(const std::string& s) { return s == "DA" || s == "LI" || s == "P"; }
+
+struct Sample {
+  Position p;
+  double t_s;
+};
+
+}  // namespace
+
+ValidateOptions options_for(const prognostics::Aircraft& a) {
+  ValidateOptions o;
+  if (a.speeds.max_speed_mps > 0) o.max_speed_mps = a.speeds.max_speed_mps;
+  if (a.speeds.max_climb_mps > 0) o.max_climb_mps = a.speeds.max_climb_mps;
+  if (a.speeds.max_descent_mps > 0) o.max_descent_mps = a.speeds.max_descent_mps;
+  o.soc_reserve = a.reserves.pessimistic_reserve_soc;
+  o.soc_landing_reserve = a.reserves.pessimistic_touchdown_soc;
+  return o;
+}
+
+Report validate(const planning::Plan& plan, const world::World& world,
+                const prognostics::Aircraft* aircraft, const fml::CompiledModel* model,
+                const planning::Health* health, const planning::State* start, ValidateOptions opt) {
+  Report rep;
+  auto violate = [&](std::string rule, std::string detail, const Position& where, double t,
+                     std::size_t step) {
+    // One violation per rule and step is enough to explain the plan's failure.
+    for (const auto& v : rep.violations)
+      if (v.rule == rule && v.step == step) return;
+    rep.violations.push_back({std::move(rule), std::move(detail), where, t, step});
+  };
+  if (plan.terminal == planning::Terminal::parachute) return rep;
+
+  std::set<std::string> recoveries;
+  if (start) recoveries.insert(start->recoveries_used.begin(), start->recoveries_used.end());
+
+  // The volumes the plan starts inside may be left on the first moving leg.
+  const world::FlightPoint start_fp{world::Point2{plan.start.east_m, plan.start.north_m},
+                                    plan.start.alt_amsl_m, plan.start_t_s};
+  std::set<std::size_t> start_inside;
+  if (finite(plan.start))
+    for (std::size_t i : world.volumes_at(start_fp)) start_inside.insert(i);
+  bool has_own = false;
+  for (const auto& v : world.volumes())
+    if (v.kind == world::VolumeKind::own_operating) has_own = true;
+
+  Position prev = plan.start;
+  double prev_t = plan.start_t_s;
+  if (!finite(prev) || !std::isfinite(prev_t)) {
+    violate("timeline", "the plan's start is not finite", prev, prev_t, 0);
+    return rep;
+  }
+  bool moved_horizontally = false;
+  bool left_start_volumes = start_inside.empty();
+  std::vector<prognostics::Segment> segments;
+  double hover_after_s = 0;
+
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const Step& st = plan.steps[i];
+    if (st.kind == StepKind::reconfigure) recoveries.insert(st.label);
+    const Belief belief = believe(model, health, recoveries);
+    const double floor = std::max(opt.min_agl_m, belief.floor_agl_m);
+    const double ceiling = std::min(opt.max_agl_m, belief.ceiling_agl_m);
+    if (!finite(st.position) || !std::isfinite(st.t_s)) {
+      violate("timeline", "non-finite step", prev, prev_t, i);
+      return rep;
+    }
+    const double dt = st.t_s - prev_t;
+    if (dt < -1e-9) violate("timeline", "time runs backwards", st.position, st.t_s, i);
+    const double dh =
+        std::hypot(st.position.east_m - prev.east_m, st.position.north_m - prev.north_m);
+    const double dz = st.position.alt_amsl_m - prev.alt_amsl_m;
+    const bool emergency = emergency_schema(st.schema) || st.emergency;
+    const bool landing = st.kind == StepKind::land;
+
+    // Speeds rebuilt from the timeline.
+    const double vmax = std::min(opt.max_speed_mps, belief.max_speed_mps);
+    const double cmax = std::min(opt.max_climb_mps, belief.max_climb_mps);
+    const double dmax = std::min(opt.max_descent_mps, belief.max_descent_mps);
+    if (st.kind == StepKind::go_to || st.kind == StepKind::land) {
+      if (dh > 1e-6 && (dt <= 0 || dh / dt > vmax * 1.001))
+        violate("speed",
+                fmt::format("{:.2f} m/s over the ground, the limit is {:.2f}",
+                            dt > 0 ? dh / dt : kInf, vmax),
+                st.position, st.t_s, i);
+      if (dz > 1e-6 && (dt <= 0 || dz / dt > cmax * 1.001))
+        violate("climb",
+                fmt::format("{:.2f} m/s up, the limit is {:.2f}", dt > 0 ? dz / dt : kInf, cmax),
+                st.position, st.t_s, i);
+      if (dz < -1e-6 && (dt <= 0 || -dz / dt > dmax * 1.001))
+        violate("climb",
+                fmt::format("{:.2f} m/s down, the limit is {:.2f}", dt > 0 ? -dz / dt : kInf, dmax),
+                st.position, st.t_s, i);
+    }
+
+    // Samples along the leg (a maneuver: up and down over its spot).
+    std::vector<Sample> samples;
+    if (st.kind == StepKind::maneuver) {
+      const double top = st.position.alt_amsl_m + std::max(0.0, st.maneuver_climb_m);
+      const int n =
+          std::max(2, static_cast<int>(std::ceil(std::max(0.0, st.maneuver_climb_m) / opt.step_m)));
+      for (int k = 0; k <= n; ++k)
+        samples.push_back({{st.position.east_m, st.position.north_m,
+                            st.position.alt_amsl_m + (top - st.position.alt_amsl_m) * k / n},
+                           prev_t + dt * 0.5 * k / n});
+      if (st.maneuver_climb_m > 0 && cmax > 0 && dmax > 0) {
+        const double t_up = st.maneuver_climb_m / cmax, t_down = st.maneuver_climb_m / dmax;
+        if (dt + 1e-6 < t_up + t_down)
+          violate("climb", "the maneuver is faster than the climb and descent limits allow",
+                  st.position, st.t_s, i);
+        const double hold = std::max(0.0, dt - t_up - t_down);
+        segments.push_back({t_up, 0, st.maneuver_climb_m / t_up});
+        if (hold > 0) segments.push_back({hold, 0, 0});
+        segments.push_back({t_down, 0, -st.maneuver_climb_m / t_down});
+      } else if (dt > 0) {
+        segments.push_back({dt, 0, 0});
+      }
+    } else if (st.kind == StepKind::go_to || st.kind == StepKind::land) {
+      const double len = std::hypot(dh, dz);
+      int n = static_cast<int>(std::ceil(std::max(len / opt.step_m, dt / opt.step_s)));
+      n = std::clamp(n, 1, static_cast<int>(std::min<std::size_t>(opt.max_samples, 1u << 20)));
+      for (int k = 0; k <= n; ++k) {
+        const double s = static_cast<double>(k) / n;
+        samples.push_back(
+            {{prev.east_m + (st.position.east_m - prev.east_m) * s,
+              prev.north_m + (st.position.north_m - prev.north_m) * s, prev.alt_amsl_m + dz * s},
+             prev_t + dt * s});
+      }
+      if (dt > 0) segments.push_back({dt, dh / dt, dz / dt});
+    } else if (dt > 0) {
+      segments.push_back({dt, 0, 0});
+    }
+
+    for (const auto& smp : samples) {
+      if (++rep.samples > opt.max_samples) {
+        violate("timeline", "the plan is too long to check", smp.p, smp.t_s, i);
+        return rep;
+      }
+      const world::Point2 xy{smp.p.east_m, smp.p.north_m};
+      if (std::hypot(smp.p.east_m - plan.start.east_m, smp.p.north_m - plan.start.north_m) > 1.0)
+        moved_horizontally = true;
+      const double ground = world.terrain_amsl_m(xy);
+      const double agl = smp.p.alt_amsl_m - ground;
+      const bool final_descent = landing && dh < 1.0;
+      if (agl < -opt.tolerance_m && !final_descent)
+        violate("terrain", fmt::format("{:.2f} m below the terrain", -agl), smp.p, smp.t_s, i);
+      if (agl < floor - opt.tolerance_m && !final_descent && moved_horizontally &&
+          st.kind != StepKind::maneuver)
+        violate("min_agl", fmt::format("{:.2f} m above terrain, the floor is {:.3f} m", agl, floor),
+                smp.p, smp.t_s, i);
+      if (agl > ceiling + opt.tolerance_m)
+        violate("max_agl",
+                fmt::format("{:.2f} m above terrain, the ceiling is {:.2f} m", agl, ceiling), smp.p,
+                smp.t_s, i);
+      for (const auto& o : world.obstacles())
+        if (smp.p.alt_amsl_m < o.top_amsl_m && bg::covered_by(xy, o.footprint.enu_box) &&
+            bg::covered_by(xy, o.footprint.enu_polygon))
+          violate("obstacle", fmt::format("inside obstacle {}", o.id), smp.p, smp.t_s, i);
+      bool in_own = false;
+      const world::FlightPoint fp{xy, smp.p.alt_amsl_m, smp.t_s};
+      std::set<std::size_t> in_now;
+      for (std::size_t vi : world.volumes_at(fp)) {
+        const auto& v = world.volumes()[vi];
+        in_now.insert(vi);
+        if (v.kind == world::VolumeKind::own_operating) {
+          in_own = true;
+          continue;
+        }
+        if (!left_start_volumes && start_inside.count(vi)) continue;
+        // Touching a boundary does not count: the sample must be strictly inside the footprint.
+        if (!bg::within(xy, v.footprint.enu_polygon) && v.footprint.shape == world::Shape::polygon)
+          continue;
+        violate("reserved_volume",
+                fmt::format("inside {} {} while it is active", world::to_string(v.kind), v.id),
+                smp.p, smp.t_s, i);
+      }
+      if (!left_start_volumes && moved_horizontally) {
+        bool still = false;
+        for (std::size_t vi : start_inside)
+          if (in_now.count(vi)) still = true;
+        if (!still) left_start_volumes = true;
+      }
+      if (has_own && !in_own && !emergency)
+        violate("own_volume", "outside the own operating volume outside an emergency", smp.p,
+                smp.t_s, i);
+      for (const auto& f : world.fences()) {
+        if (smp.p.alt_amsl_m < f.band.lower_amsl_m || smp.p.alt_amsl_m > f.band.upper_amsl_m)
+          continue;
+        const bool inside = bg::within(xy, f.footprint.enu_polygon);
+        const bool bad = f.inclusion ? !bg::covered_by(xy, f.footprint.enu_polygon) : inside;
+        if (!bad) continue;
+        if (!f.requires_function.empty() && belief.available.count(f.requires_function)) continue;
+        violate("fence",
+                f.requires_function.empty()
+                    ? fmt::format("violates fence {}", f.id)
+                    : fmt::format("crosses fence {} without {}", f.id, f.requires_function),
+                smp.p, smp.t_s, i);
+      }
+    }
+    prev = st.position;
+    prev_t = st.t_s;
+  }
+
+  // The end of the plan.
+  if (plan.terminal == planning::Terminal::divert ||
+      plan.terminal == planning::Terminal::land_now) {
+    if (plan.steps.empty() || plan.steps.back().kind != StepKind::land) {
+      violate("landing_site", "the plan does not end with a landing", prev, prev_t,
+              plan.steps.empty() ? 0 : plan.steps.size() - 1);
+    } else {
+      const auto& last = plan.steps.back();
+      const double ground =
+          world.terrain_amsl_m(world::Point2{last.position.east_m, last.position.north_m});
+      if (std::abs(last.position.alt_amsl_m - ground) > 1.0)
+        violate("landing_site", "the landing does not end on the ground", last.position, last.t_s,
+                plan.steps.size() - 1);
+      if (plan.terminal == planning::Terminal::divert) {
+        const auto* site = world.find_site(plan.site);
+        if (!site) {
+          violate("landing_site", fmt::format("unknown landing site '{}'", plan.site),
+                  last.position, last.t_s, plan.steps.size() - 1);
+        } else {
+          if (std::hypot(site->enu.x() - last.position.east_m,
+                         site->enu.y() - last.position.north_m) > 2.0)
+            violate("landing_site", fmt::format("the landing is not at site {}", site->id),
+                    last.position, last.t_s, plan.steps.size() - 1);
+          for (const auto& v : world.volumes())
+            if (v.kind == world::VolumeKind::no_fly &&
+                bg::covered_by(site->enu, v.footprint.enu_polygon))
+              violate("landing_site",
+                      fmt::format("site {} is inside no-fly zone {}", site->id, v.id),
+                      last.position, last.t_s, plan.steps.size() - 1);
+        }
+      }
+    }
+  }
+
+  // Energy: the prognostics model over the rebuilt segments, pessimistic corner.
+  const bool lands = !plan.steps.empty() && (plan.steps.back().kind == StepKind::land ||
+                                             plan.terminal == planning::Terminal::mission_complete);
+  if (aircraft && !segments.empty()) {
+    const auto predictor = aircraft->predictor();
+    auto limits = aircraft->pessimistic_limits();
+    auto corner = aircraft->uncertainty.corner();
+    corner.start_soc_offset = 0;  // the plan's start charge already has it
+    (void)hover_after_s;
+    const auto run = predictor.predict(segments, std::clamp(plan.start_soc_pessimistic, 0.0, 1.0),
+                                       limits, corner);
+    const Position& end = plan.steps.back().position;
+    if (run.first_event) {
+      const auto& e = *run.first_event;
+      const std::string rule =
+          e.kind == prognostics::EventKind::reserve ? "soc_reserve" : "battery";
+      violate(rule,
+              fmt::format("{} at {:.1f} s into the plan (pessimistic corner, SoC {:.3f}, {:.2f} V)",
+                          prognostics::to_string(e.kind), e.t_s, e.soc_fraction, e.voltage_v),
+              end, plan.start_t_s + e.t_s, std::min(e.segment, plan.steps.size() - 1));
+    }
+    if (plan.terminal == planning::Terminal::mission_complete) {
+      if (run.end_soc_fraction < limits.touchdown_reserve_soc_fraction - 1e-9)
+        violate("landing_reserve",
+                fmt::format("SoC {:.3f} at the final waypoint below the landing reserve {:.3f} "
+                            "(pessimistic corner)",
+                            run.end_soc_fraction, limits.touchdown_reserve_soc_fraction),
+                end, plan.steps.back().t_s, plan.steps.size() - 1);
+    } else if (lands && run.touchdown_margin_soc < -1e-9)
+      violate("landing_reserve",
+              fmt::format("touchdown margin {:.3f} below zero (pessimistic corner, with the "
+                          "hover allowance)",
+                          run.touchdown_margin_soc),
+              end, plan.steps.back().t_s, plan.steps.size() - 1);
+  } else {
+    for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+      const auto& st = plan.steps[i];
+      if (!(st.soc_pessimistic >= opt.soc_reserve - 1e-9))
+        violate("soc_reserve",
+                fmt::format("planned pessimistic SoC {:.3f} below the reserve {:.3f}",
+                            st.soc_pessimistic, opt.soc_reserve),
+                st.position, st.t_s, i);
+    }
+    if (lands && !(plan.steps.back().soc_pessimistic >= opt.soc_landing_reserve - 1e-9))
+      violate("landing_reserve", "planned touchdown SoC below the landing reserve",
+              plan.steps.back().position, plan.steps.back().t_s, plan.steps.size() - 1);
+  }
+  std::stable_sort(rep.violations.begin(), rep.violations.end(),
+                   [](const Violation& a, const Violation& b) { return a.t_s < b.t_s; });
+  return rep;
+}
+
+planning::PlanChecker make_checker(const world::World& world, const prognostics::Aircraft* aircraft,
+                                   const fml::CompiledModel* model, const planning::Health* health,
+                                   const planning::State* start, ValidateOptions options) {
+  return [&world, aircraft, model, health, start, options](const planning::Plan& plan) {
+    std::vector<planning::Rejection> out;
+    for (const auto& v : validate(plan, world, aircraft, model, health, start, options).violations)
+      out.push_back({v.rule, v.detail, v.where, v.t_s});
+    return out;
+  };
+}
+
+}  // namespace haven::validation

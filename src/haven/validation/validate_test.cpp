@@ -1,0 +1,240 @@
+// The validator on plans of the planner over a real world (validation/detail/test_world.hpp),
+// on plans made unsafe on purpose, and properties on random worlds.
+#include "haven/validation/validate.hpp"
+
+#include <algorithm>
+
+#include <gtest/gtest.h>
+#include <rapidcheck/gtest.h>
+
+#include "haven/planning/detail/test_fixtures.hpp"
+#include "haven/planning/search.hpp"
+#include "haven/planning/world_adapter.hpp"
+#include "haven/validation/detail/test_world.hpp"
+
+namespace haven::validation {
+namespace {
+
+using planning::FaultLabel;
+using planning::testing::Ids;
+
+const prognostics::Aircraft& s1000() {
+  static const prognostics::Aircraft a = [] {
+    auto r =
+        prognostics::load_aircraft(std::string(HAVEN_SOURCE_DIR) + "/examples/s1000/aircraft.yaml");
+    if (!r) throw std::runtime_error(r.error().message);
+    return *r;
+  }();
+  return a;
+}
+
+struct Bench {
+  fml::CompiledModel model = planning::testing::s1000_model();
+  world::World world;
+  planning::Mission mission;
+  planning::State state;
+  planning::Health health;
+  planning::AircraftLimits limits = planning::limits_from_aircraft(s1000());
+  planning::Options options;
+
+  explicit Bench(world::WorldData data = testing::case_world()) {
+    auto w = world::World::build(std::move(data));
+    if (!w) throw std::runtime_error(w.error().details.format_all());
+    world = std::move(*w);
+    mission = planning::mission_from_plan(*world.find_plan("survey"), 1);
+    state.position = {0, 0, 4};
+    state.t_s = 1000;
+    state.soc_fraction = 0.8;
+    state.mode = "auto";
+    state.tags_here = {"ad_allowed"};
+    health.labels.assign(model.faults.size(), FaultLabel::good);
+  }
+  planning::Decision decide(bool with_checker = true) {
+    planning::WorldAirspace air(world);
+    planning::PrognosticsEnergy energy(s1000());
+    if (with_checker)
+      options.checker =
+          make_checker(world, &s1000(), &model, &health, &state, options_for(s1000()));
+    else
+      options.checker = nullptr;
+    return planning::decide({model, mission, state, health, air, energy, limits}, options);
+  }
+  Report check(const planning::Plan& p) {
+    return validate(p, world, &s1000(), &model, &health, &state, options_for(s1000()));
+  }
+};
+
+bool has_rule(const Report& r, const std::string& rule) {
+  return std::any_of(r.violations.begin(), r.violations.end(),
+                     [&](const Violation& v) { return v.rule == rule; });
+}
+
+std::string rules(const Report& r) {
+  std::string s;
+  for (const auto& v : r.violations) s += v.rule + " (" + v.detail + "); ";
+  return s;
+}
+
+TEST(Validator, TheCaseStudyDivertOnTheRealWorldIsSafe) {
+  Bench s;
+  s.health.labels[Ids::lidar] = FaultLabel::bad;
+  auto d = s.decide(false);
+  ASSERT_EQ(d.plan.terminal, planning::Terminal::divert) << d.plan.site;
+  EXPECT_EQ(d.plan.site, "third");
+  const auto r = s.check(d.plan);
+  EXPECT_TRUE(r.ok()) << rules(r);
+  EXPECT_GT(r.samples, 100u);
+}
+
+TEST(Validator, RejectsALegThroughAReservedVolumeInItsWindow) {
+  Bench s;
+  s.health.labels[Ids::lidar] = FaultLabel::bad;
+  auto plan = s.decide().plan;
+  ASSERT_GE(plan.steps.size(), 2u);
+  // Detour through uas2 before the landing approach, at a plausible speed.
+  planning::Step detour = plan.steps[plan.steps.size() - 2];
+  detour.position = {-150, 300, 15};
+  plan.steps.insert(plan.steps.end() - 2, detour);
+  double t = plan.start_t_s;
+  planning::Position prev = plan.start;
+  for (auto& st : plan.steps) {
+    t += std::max(
+             std::hypot(st.position.east_m - prev.east_m, st.position.north_m - prev.north_m) / 4.0,
+             std::abs(st.position.alt_amsl_m - prev.alt_amsl_m) / 1.0) +
+         1;
+    st.t_s = t;
+    prev = st.position;
+  }
+  const auto r = s.check(plan);
+  EXPECT_TRUE(has_rule(r, "reserved_volume")) << rules(r);
+  // Outside its window the same detour does not touch it.
+  auto data = testing::case_world();
+  data.volumes[1].window = {0, 500};
+  Bench later(std::move(data));
+  later.health = s.health;
+  EXPECT_FALSE(has_rule(later.check(plan), "reserved_volume"));
+}
+
+TEST(Validator, RejectsTooLittleCharge) {
+  Bench s;
+  s.health.labels[Ids::lidar] = FaultLabel::bad;
+  auto plan = s.decide().plan;
+  plan.start_soc = plan.start_soc_pessimistic = 0.22;
+  const auto r = s.check(plan);
+  EXPECT_TRUE(has_rule(r, "soc_reserve") || has_rule(r, "landing_reserve")) << rules(r);
+}
+
+TEST(Validator, RejectsFlyingBelowTheMinimumHeight) {
+  Bench s;
+  s.health.labels[Ids::lidar] = FaultLabel::bad;
+  auto plan = s.decide().plan;
+  ASSERT_GE(plan.steps.size(), 3u);
+  plan.steps[1].position.alt_amsl_m = 4;  // the leg after the climb out, back down to 4 m
+  const auto r = s.check(plan);
+  EXPECT_TRUE(has_rule(r, "min_agl")) << rules(r);
+}
+
+TEST(Validator, RejectsAFenceCrossingWithoutItsFunction) {
+  Bench s;
+  s.health.labels[Ids::lidar] = FaultLabel::bad;
+  planning::Plan plan;
+  plan.terminal = planning::Terminal::divert;
+  plan.site = "south";
+  plan.start = {0, 0, 15};
+  plan.start_t_s = 1000;
+  plan.start_soc = plan.start_soc_pessimistic = 0.8;
+  auto step = [](planning::StepKind k, double x, double y, double z, double t) {
+    planning::Step st;
+    st.kind = k;
+    st.schema = "DA";
+    st.position = {x, y, z};
+    st.t_s = t;
+    st.emergency = true;
+    return st;
+  };
+  plan.steps = {step(planning::StepKind::go_to, 100, -150, 15, 1100),
+                step(planning::StepKind::land, 100, -150, 0, 1120)};
+  auto r = s.check(plan);
+  EXPECT_TRUE(has_rule(r, "fence")) << rules(r);
+  // With the LIDAR working the same crossing is allowed.
+  s.health.labels[Ids::lidar] = FaultLabel::good;
+  r = s.check(plan);
+  EXPECT_FALSE(has_rule(r, "fence")) << rules(r);
+}
+
+TEST(Validator, ParachuteIsAlwaysValid) {
+  Bench s;
+  planning::Plan p;
+  p.terminal = planning::Terminal::parachute;
+  EXPECT_TRUE(s.check(p).ok());
+}
+
+TEST(Validator, ALandingSiteInsideANoFlyZoneIsNeverChosen) {
+  auto data = testing::case_world({false, false});
+  data.volumes.push_back(testing::volume("nfz", world::VolumeKind::no_fly,
+                                         testing::rect(50, -200, 150, -120), 0, 500,
+                                         {5000, 6000}));  // not even active now
+  Bench s(std::move(data));
+  s.health.labels[Ids::lidar] = FaultLabel::bad;
+  auto d = s.decide();
+  EXPECT_EQ(d.plan.terminal, planning::Terminal::divert);
+  EXPECT_NE(d.plan.site, "south");
+}
+
+// --- properties on random worlds --------------------------------------------------------------
+
+world::WorldData random_world() {
+  auto d = testing::case_world({*rc::gen::arbitrary<bool>(), false});
+  const int n = *rc::gen::inRange(0, 5);
+  for (int i = 0; i < n; ++i) {
+    const double x = *rc::gen::inRange(-400, 500), y = *rc::gen::inRange(-300, 400);
+    const double w = *rc::gen::inRange(10, 200), h = *rc::gen::inRange(10, 200);
+    const double t0 = *rc::gen::inRange(0, 1500);
+    d.volumes.push_back(testing::volume("r" + std::to_string(i), world::VolumeKind::reserved_other,
+                                        testing::rect(x, y, x + w, y + h), 0, 120,
+                                        {t0, t0 + *rc::gen::inRange(50, 2000)}));
+  }
+  const int sites = *rc::gen::inRange(0, 3);
+  for (int i = 0; i < sites; ++i)
+    d.sites.push_back(testing::site("s" + std::to_string(i), *rc::gen::inRange(-500, 600),
+                                    *rc::gen::inRange(-400, 500)));
+  return d;
+}
+
+RC_GTEST_PROP(ValidatorProperty, EveryPlanThePlannerEmitsPassesTheValidator, ()) {
+  Bench s(random_world());
+  s.state.soc_fraction = *rc::gen::inRange(15, 95) / 100.0;
+  s.state.position = {static_cast<double>(*rc::gen::inRange(-40, 240)),
+                      static_cast<double>(*rc::gen::inRange(-40, 140)),
+                      static_cast<double>(*rc::gen::inRange(1, 30))};
+  if (*rc::gen::arbitrary<bool>()) s.health.labels[Ids::lidar] = FaultLabel::bad;
+  s.options.mode =
+      *rc::gen::arbitrary<bool>() ? planning::SearchMode::best : planning::SearchMode::first;
+  const auto d = s.decide(true);
+  RC_ASSERT(d.plan.validated);
+  const auto r = s.check(d.plan);
+  RC_ASSERT(r.ok());
+}
+
+RC_GTEST_PROP(ValidatorProperty, ThePlannerAndTheValidatorAgreeWithoutTheChecker, ()) {
+  Bench s(random_world());
+  s.state.soc_fraction = *rc::gen::inRange(15, 95) / 100.0;
+  if (*rc::gen::arbitrary<bool>()) s.health.labels[Ids::lidar] = FaultLabel::bad;
+  const auto d = s.decide(false);
+  const auto r = s.check(d.plan);
+  RC_ASSERT(r.ok());
+}
+
+RC_GTEST_PROP(ValidatorProperty, TheSearchAnswersWithinItsBudget, ()) {
+  Bench s(random_world());
+  s.health.labels[Ids::lidar] = FaultLabel::bad;
+  s.options.budget.max_nodes = *rc::gen::inRange<std::size_t>(1, 40);
+  s.options.mode =
+      *rc::gen::arbitrary<bool>() ? planning::SearchMode::best : planning::SearchMode::first;
+  const auto d = s.decide(true);
+  RC_ASSERT(d.trace.expanded <= s.options.budget.max_nodes);
+  RC_ASSERT(d.plan.validated);
+}
+
+}  // namespace
+}  // namespace haven::validation
