@@ -1,3 +1,7 @@
+// GCC 12 at -O2/-O3 reports -Wmaybe-uninitialized inside Boost.Geometry 1.74's buffer (round
+// join, rescale policy): false positives in third-party headers, which -Werror would turn into a
+// broken release build.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "haven/routing/router.hpp"
 
 #include <algorithm>
@@ -125,7 +129,7 @@ Polygon grow(const Polygon& input, double margin_m, int points_per_circle) {
     polygon = hull;
   }
   const double area = std::abs(bg::area(polygon));
-  Box box;
+  Box box(Point(0, 0), Point(0, 0));
   bg::envelope(polygon, box);
   const double scale = std::max(box.max_corner().x() - box.min_corner().x(),
                                 box.max_corner().y() - box.min_corner().y());
@@ -165,11 +169,11 @@ struct Vertex {
 
 struct Shape {
   Polygon polygon;
-  Box box;
+  Box box{Point(0, 0), Point(0, 0)};
   bool inclusion = false;
   std::uint32_t v_begin = 0;
   std::uint32_t v_end = 0;
-  Point inner;  // a point strictly inside (winding-number homotopy test)
+  Point inner{0, 0};  // a point strictly inside (winding-number homotopy test)
   bool has_inner = false;
 };
 
@@ -442,7 +446,7 @@ int Router::Impl::winding(const std::vector<Point>& loop, const Point& p) const 
 bool Router::Impl::same_homotopy(const std::vector<Point>& a, const std::vector<Point>& b) const {
   std::vector<Point> loop = a;
   loop.insert(loop.end(), b.rbegin(), b.rend());
-  Box box;
+  Box box(Point(0, 0), Point(0, 0));
   bg::envelope(bg::model::linestring<Point>(loop.begin(), loop.end()), box);
   std::vector<IndexValue> hits;
   index.query(bgi::intersects(box), std::back_inserter(hits));
@@ -454,7 +458,7 @@ bool Router::Impl::same_homotopy(const std::vector<Point>& a, const std::vector<
       Polygon hole;
       hole.outer().assign(ring.begin(), ring.end());
       bg::correct(hole);
-      Point inner;
+      Point inner(0, 0);
       bg::point_on_surface(hole, inner);
       if (winding(loop, inner) != 0) return false;
     }
@@ -497,7 +501,7 @@ core::Result<Router> Router::build(const Scene& scene, const RouterOptions& opti
       grown = grow(scene.keep_outs[i].area, margin, points_per_circle);
     } catch (const std::exception&) {
       // Boost.Geometry gave up on this input: its bounding box, grown, covers it (conservative).
-      Box b;
+      Box b(Point(0, 0), Point(0, 0));
       bg::envelope(scene.keep_outs[i].area, b);
       grown = rectangle_around_segment(
           Point(b.min_corner().x(), 0.5 * (b.min_corner().y() + b.max_corner().y())),
@@ -510,7 +514,7 @@ core::Result<Router> Router::build(const Scene& scene, const RouterOptions& opti
     if (!shape.polygon.outer().empty()) {
       bg::envelope(shape.polygon, shape.box);
       try {
-        Point inner;
+        Point inner(0, 0);
         bg::point_on_surface(shape.polygon, inner);
         shape.inner = inner;
         shape.has_inner = detail::strictly_inside(inner, shape.polygon);

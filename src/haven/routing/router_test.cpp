@@ -436,7 +436,7 @@ RC_GTEST_PROP(Router, AStartInsideAlwaysLeavesStraightToTheNearestFreeBoundaryPo
   scene.keep_outs.push_back({"box", box_polygon(x0, y0, x0 + w, y0 + h)});
   const Router router = make(scene, *rc::gen::inRange(0, 5));
   const Polygon& grown = router.grown_keep_outs()[0];
-  Box b;
+  Box b(Point(0, 0), Point(0, 0));
   bg::envelope(grown, b);
   const Point s(b.min_corner().x() +
                     (b.max_corner().x() - b.min_corner().x()) * *rc::gen::inRange(1, 99) / 100.0,

@@ -87,12 +87,17 @@ bool inside_or_on(const Point& p, const Polygon& polygon) {
 
 bool segment_enters_interior(const Point& a, const Point& b, const Polygon& polygon) {
   if (polygon.outer().size() < 4) return false;
-  Box box;
-  bg::envelope(polygon, box);
-  if (std::max(a.x(), b.x()) < box.min_corner().x() ||
-      std::min(a.x(), b.x()) > box.max_corner().x() ||
-      std::max(a.y(), b.y()) < box.min_corner().y() ||
-      std::min(a.y(), b.y()) > box.max_corner().y())
+  // Bounding box of the outer ring (holes lie inside it).
+  double x0 = polygon.outer().front().x(), x1 = x0;
+  double y0 = polygon.outer().front().y(), y1 = y0;
+  for (const Point& p : polygon.outer()) {
+    x0 = std::min(x0, p.x());
+    x1 = std::max(x1, p.x());
+    y0 = std::min(y0, p.y());
+    y1 = std::max(y1, p.y());
+  }
+  if (std::max(a.x(), b.x()) < x0 || std::min(a.x(), b.x()) > x1 || std::max(a.y(), b.y()) < y0 ||
+      std::min(a.y(), b.y()) > y1)
     return false;
   Params params;
   params.push(0.0);
