@@ -161,11 +161,10 @@ std::vector<RankedProcedure> rank_procedures(const fml::CompiledModel& model, st
       ranked.push_back(std::move(rp));
     }
   }
-  std::stable_sort(ranked.begin(), ranked.end(),
-                   [](const RankedProcedure& a, const RankedProcedure& b) {
-                     if (a.score != b.score) return a.score > b.score;
-                     return a.procedure < b.procedure;
-                   });
+  std::sort(ranked.begin(), ranked.end(), [](const RankedProcedure& a, const RankedProcedure& b) {
+    if (a.score != b.score) return a.score > b.score;
+    return a.procedure < b.procedure;
+  });
   return ranked;
 }
 

@@ -1,0 +1,170 @@
+// bench-depends: diagnosis fml core
+// The Diagnostic Reasoner against the AOS-DR two-pass loop (docs/performance/diagnosis.md).
+// Inputs: random D-matrices of T tests × F faults with each cell 1 with probability `density`;
+// results: a fraction `failed` of the tests FAIL, a fraction `pass` of the rest PASS (half by
+// default), the others UNKNOWN (fixed seeds, so every run sees the same inputs). The extra rows
+// with many failures and no passes are the AOS loop's hard case: many suspects, each implicated
+// by several failed tests.
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <random>
+#include <tuple>
+
+#include "aos_baseline.hpp"
+#include <benchmark/benchmark.h>
+
+#include "haven/diagnosis/reasoner.hpp"
+
+namespace {
+
+using haven::diagnosis::TestResult;
+
+struct Problem {
+  haven::fml::CompiledModel model;
+  std::vector<TestResult> results;
+  haven::bench::AosMatrix aos;
+  std::vector<haven::bench::AosResult> aos_results;
+};
+
+const Problem& problem(int tests, int faults, int density_pct, int failed_pct, int pass_pct) {
+  static std::map<std::tuple<int, int, int, int, int>, std::unique_ptr<Problem>> cache;
+  auto& slot = cache[{tests, faults, density_pct, failed_pct, pass_pct}];
+  if (slot) return *slot;
+  slot = std::make_unique<Problem>();
+  Problem& p = *slot;
+  std::mt19937_64 rng(
+      0x5eed0000u + static_cast<unsigned>(tests * 7 + faults * 13 + density_pct * 17 + failed_pct));
+  std::uniform_real_distribution<double> u(0, 1);
+  auto& m = p.model;
+  m.system = "bench";
+  m.modes = {"m"};
+  for (int f = 0; f < faults; ++f)
+    m.faults.push_back({"f" + std::to_string(f), haven::fml::kNone, {}});
+  for (int t = 0; t < tests; ++t) m.tests.push_back({"t" + std::to_string(t)});
+  haven::fml::ModeMatrix mm;
+  mm.mode = "m";
+  mm.observable.assign(static_cast<std::size_t>(tests), true);
+  mm.cover.assign(static_cast<std::size_t>(tests),
+                  haven::core::Bitset(static_cast<std::size_t>(faults)));
+  p.aos.faults = static_cast<std::uint32_t>(faults);
+  p.aos.tests = static_cast<std::uint32_t>(tests);
+  p.aos.d.assign(static_cast<std::size_t>(tests) * static_cast<std::size_t>(faults), 0);
+  for (int t = 0; t < tests; ++t)
+    for (int f = 0; f < faults; ++f)
+      if (u(rng) < density_pct / 100.0) {
+        mm.cover[static_cast<std::size_t>(t)].set(static_cast<std::size_t>(f));
+        p.aos.d[static_cast<std::size_t>(f) * static_cast<std::size_t>(tests) +
+                static_cast<std::size_t>(t)] = 1;
+      }
+  m.matrices.push_back(std::move(mm));
+  for (int t = 0; t < tests; ++t) {
+    const double x = u(rng);
+    const TestResult r = x < failed_pct / 100.0 ? TestResult::fail
+                         : x < failed_pct / 100.0 + (1 - failed_pct / 100.0) * pass_pct / 100.0
+                             ? TestResult::pass
+                             : TestResult::unknown;
+    p.results.push_back(r);
+    p.aos_results.push_back(r == TestResult::fail   ? haven::bench::AosResult::fail
+                            : r == TestResult::pass ? haven::bench::AosResult::pass
+                                                    : haven::bench::AosResult::unknown);
+  }
+  // The baseline must give the same labels, or the comparison means nothing.
+  const auto labels = haven::diagnosis::compute_labels(m.matrices[0], m.faults.size(), p.results);
+  std::vector<haven::bench::AosMode> modes;
+  haven::bench::aos_process(p.aos, p.aos_results, modes);
+  for (std::size_t f = 0; f < m.faults.size(); ++f) {
+    const auto want = labels.bad.test(f)       ? haven::bench::AosMode::bad
+                      : labels.suspect.test(f) ? haven::bench::AosMode::suspect
+                      : labels.good.test(f)    ? haven::bench::AosMode::good
+                                               : haven::bench::AosMode::unknown;
+    if (modes[f] != want) {
+      std::fprintf(stderr, "AOS baseline disagrees with the reasoner at fault %zu\n", f);
+      std::abort();
+    }
+  }
+  return p;
+}
+
+void args(benchmark::internal::Benchmark* b) {
+  for (auto [t, f] : {std::pair{50, 50}, std::pair{100, 100}, std::pair{1000, 10000}})
+    for (int density : {1, 10})
+      for (int failed : {1, 10}) b->Args({t, f, density, failed, 50});
+  for (auto [t, f] : {std::pair{50, 50}, std::pair{100, 100}}) b->Args({t, f, 10, 50, 0});
+  b->ArgNames({"T", "F", "dens%", "fail%", "pass%"});
+  b->Unit(benchmark::kMicrosecond);
+}
+
+const Problem& problem_of(const benchmark::State& s) {
+  return problem(static_cast<int>(s.range(0)), static_cast<int>(s.range(1)),
+                 static_cast<int>(s.range(2)), static_cast<int>(s.range(3)),
+                 static_cast<int>(s.range(4)));
+}
+
+// Labels + single-fault candidates + ambiguity groups from the results.
+void BM_Full(benchmark::State& state) {
+  const Problem& p = problem_of(state);
+  std::size_t groups = 0, suspects = 0;
+  for (auto _ : state) {
+    auto labels =
+        haven::diagnosis::compute_labels(p.model.matrices[0], p.model.faults.size(), p.results);
+    auto g = haven::diagnosis::ambiguity_groups(p.model, 0, labels, p.results);
+    groups = g.size();
+    suspects = labels.suspect.count();
+    benchmark::DoNotOptimize(g);
+  }
+  state.counters["groups"] = static_cast<double>(groups);
+  state.counters["suspects"] = static_cast<double>(suspects);
+}
+BENCHMARK(BM_Full)->Apply(args);
+
+// The AOS two-pass loop (labels only) on the same inputs.
+void BM_Aos(benchmark::State& state) {
+  const Problem& p = problem_of(state);
+  std::vector<haven::bench::AosMode> modes;
+  for (auto _ : state) {
+    haven::bench::aos_process(p.aos, p.aos_results, modes);
+    benchmark::DoNotOptimize(modes.data());
+  }
+}
+BENCHMARK(BM_Aos)->Apply(args);
+
+// One test changes its result (cycling PASS → FAIL → UNKNOWN over the tests): the Reasoner's
+// incremental update of labels, single-fault candidates and inconsistent tests.
+void BM_Update(benchmark::State& state) {
+  const Problem& p = problem_of(state);
+  haven::diagnosis::Reasoner r(p.model);
+  for (std::size_t t = 0; t < p.results.size(); ++t) r.set_result(t, {p.results[t], 0});
+  std::size_t t = 0;
+  int k = 0;
+  for (auto _ : state) {
+    const TestResult next = k % 3 == 0   ? TestResult::fail
+                            : k % 3 == 1 ? TestResult::pass
+                                         : p.results[t];
+    r.set_result(t, {next, 0});
+    benchmark::DoNotOptimize(r.labels().bad.words());
+    if (k % 3 == 2) t = (t + 1) % p.results.size();
+    ++k;
+  }
+}
+BENCHMARK(BM_Update)->Apply(args);
+
+// Minimal diagnoses with the default limits (cardinality ≤ 3, ≤ 100, 100,000 nodes).
+void BM_MinimalDiagnoses(benchmark::State& state) {
+  const Problem& p = problem_of(state);
+  const auto labels =
+      haven::diagnosis::compute_labels(p.model.matrices[0], p.model.faults.size(), p.results);
+  const auto priors = haven::diagnosis::fault_priors(p.model);
+  haven::diagnosis::DiagnosesResult last;
+  for (auto _ : state) {
+    last = haven::diagnosis::minimal_diagnoses(p.model.matrices[0], labels, p.results, priors, {});
+    benchmark::DoNotOptimize(last.diagnoses.data());
+  }
+  state.counters["diagnoses"] = static_cast<double>(last.diagnoses.size());
+  state.counters["nodes"] = static_cast<double>(last.nodes);
+  state.counters["complete"] = last.status == haven::diagnosis::EnumerationStatus::complete ? 1 : 0;
+}
+BENCHMARK(BM_MinimalDiagnoses)->Apply(args);
+
+}  // namespace
