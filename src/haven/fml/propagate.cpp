@@ -99,7 +99,53 @@ std::vector<std::vector<std::size_t>> components_in_order(const PropagationGraph
 
 }  // namespace
 
+namespace {
+
+// A set of faults as the window of words [lo, lo + words.size()) of a bitset over all faults,
+// trimmed so that its first and last words are non-zero (empty: no words). Faults are numbered
+// component by component and propagation is mostly local, so a node's set spans a few words of
+// the full width: unions and intersections cost the window, not the model. Canonical, so two
+// equal sets have equal representations.
+struct FaultWindow {
+  using Word = core::Bitset::Word;
+  std::size_t lo = 0;
+  std::vector<Word> words;
+
+  bool empty() const { return words.empty(); }
+  std::size_t hi() const { return lo + words.size(); }
+  friend bool operator==(const FaultWindow&, const FaultWindow&) = default;
+
+  static FaultWindow single(std::size_t f) {
+    return {f / core::Bitset::kWordBits, {Word{1} << (f % core::Bitset::kWordBits)}};
+  }
+  bool test(std::size_t f) const {
+    const std::size_t w = f / core::Bitset::kWordBits;
+    return w >= lo && w < hi() && ((words[w - lo] >> (f % core::Bitset::kWordBits)) & 1U);
+  }
+  void trim() {
+    std::size_t first = 0, last = words.size();
+    while (first < last && words[first] == 0) ++first;
+    while (last > first && words[last - 1] == 0) --last;
+    if (first == last) {
+      words.clear();
+      lo = 0;
+      return;
+    }
+    words.erase(words.begin() + static_cast<std::ptrdiff_t>(last), words.end());
+    words.erase(words.begin(), words.begin() + static_cast<std::ptrdiff_t>(first));
+    lo += first;
+  }
+  core::Bitset to_bitset(std::size_t size) const {
+    core::Bitset b(size);
+    std::copy(words.begin(), words.end(), b.words() + lo);
+    return b;
+  }
+};
+
+}  // namespace
+
 std::vector<core::Bitset> propagate(const PropagationGraph& g, std::size_t mode, bool keep_all) {
+  using Word = core::Bitset::Word;
   const std::size_t n = g.nodes.size();
   const std::size_t fault_count = g.fault_nodes.size();
   const ModeAdjacency a = adjacency(g, mode);
@@ -109,9 +155,9 @@ std::vector<core::Bitset> propagate(const PropagationGraph& g, std::size_t mode,
   for (std::size_t s = 0; s < sccs.size(); ++s)
     for (std::size_t v : sccs[s]) scc_of[v] = s;
 
-  // A size-0 bitset stands for the empty set: most nodes of a large model are never touched by
-  // most faults, and sets are released once every consumer has read them.
-  std::vector<core::Bitset> value(n);
+  // Sets are released once every consumer has read them, so memory follows the frontier of
+  // the propagation, not the model.
+  std::vector<FaultWindow> value(n);
   std::vector<std::size_t> pending_readers(n, 0);
   for (std::size_t v = 0; v < n; ++v)
     for (std::size_t p = a.out_start[v]; p < a.out_start[v + 1]; ++p)
@@ -120,50 +166,66 @@ std::vector<core::Bitset> propagate(const PropagationGraph& g, std::size_t mode,
     return keep_all || g.nodes[v].kind == GraphNodeKind::test ||
            g.nodes[v].kind == GraphNodeKind::effect;
   };
+  // A fault's set is the singleton of itself; it is never stored.
+  auto source = [&](std::size_t src) {
+    return g.nodes[src].kind == GraphNodeKind::fault ? FaultWindow::single(g.nodes[src].item)
+                                                     : value[src];
+  };
 
   auto evaluate = [&](std::size_t v) {
     const GraphNode& node = g.nodes[v];
-    core::Bitset out(fault_count);
-    if (node.kind == GraphNodeKind::fault) {
-      out.set(node.item);
-      return out;
-    }
+    FaultWindow out;
+    if (node.kind == GraphNodeKind::fault) return FaultWindow::single(node.item);
     const std::size_t begin = a.in_start[v], end = a.in_start[v + 1];
     if (begin == end) return out;
     if (node.gate == Gate::any) {
+      // Union: the window spanning every cause's window.
+      std::size_t lo = std::numeric_limits<std::size_t>::max(), hi = 0;
       for (std::size_t p = begin; p < end; ++p) {
         const std::size_t src = g.edges[a.in_edge[p]].from;
         if (g.nodes[src].kind == GraphNodeKind::fault) {
-          out.set(g.nodes[src].item);
-        } else if (value[src].size() != 0) {
-          out |= value[src];
+          const std::size_t w = g.nodes[src].item / core::Bitset::kWordBits;
+          lo = std::min(lo, w);
+          hi = std::max(hi, w + 1);
+        } else if (!value[src].empty()) {
+          lo = std::min(lo, value[src].lo);
+          hi = std::max(hi, value[src].hi());
+        }
+      }
+      if (hi == 0) return out;
+      out.lo = lo;
+      out.words.assign(hi - lo, 0);
+      for (std::size_t p = begin; p < end; ++p) {
+        const std::size_t src = g.edges[a.in_edge[p]].from;
+        if (g.nodes[src].kind == GraphNodeKind::fault) {
+          const std::size_t f = g.nodes[src].item;
+          out.words[f / core::Bitset::kWordBits - lo] |= Word{1} << (f % core::Bitset::kWordBits);
+        } else {
+          const FaultWindow& s = value[src];
+          for (std::size_t i = 0; i < s.words.size(); ++i) out.words[s.lo - lo + i] |= s.words[i];
         }
       }
       return out;
     }
-    // AND: the intersection of the causes' sets; a fault cause contributes a singleton.
-    bool universe = true;
-    std::size_t single_fault = kNone;
+    // AND: the intersection of the causes' sets, on the overlap of their windows.
+    bool first = true;
     for (std::size_t p = begin; p < end; ++p) {
-      const std::size_t src = g.edges[a.in_edge[p]].from;
-      if (g.nodes[src].kind == GraphNodeKind::fault) {
-        const std::size_t f = g.nodes[src].item;
-        if (single_fault != kNone && single_fault != f) return core::Bitset(fault_count);
-        single_fault = f;
+      const FaultWindow s = source(g.edges[a.in_edge[p]].from);
+      if (s.empty()) return FaultWindow{};
+      if (first) {
+        out = s;
+        first = false;
         continue;
       }
-      if (value[src].size() == 0) return core::Bitset(fault_count);
-      if (universe) {
-        out = value[src];
-        universe = false;
-      } else {
-        out &= value[src];
-      }
-    }
-    if (single_fault != kNone) {
-      const bool in = universe || out.test(single_fault);
-      out = core::Bitset(fault_count);
-      if (in) out.set(single_fault);
+      const std::size_t lo = std::max(out.lo, s.lo), hi = std::min(out.hi(), s.hi());
+      if (lo >= hi) return FaultWindow{};
+      std::vector<Word> words(hi - lo);
+      for (std::size_t w = lo; w < hi; ++w)
+        words[w - lo] = out.words[w - out.lo] & s.words[w - s.lo];
+      out.lo = lo;
+      out.words = std::move(words);
+      out.trim();
+      if (out.empty()) return out;
     }
     return out;
   };
@@ -177,10 +239,7 @@ std::vector<core::Bitset> propagate(const PropagationGraph& g, std::size_t mode,
     }
     if (!cyclic) {
       const std::size_t v = scc.front();
-      if (g.nodes[v].kind != GraphNodeKind::fault) {
-        core::Bitset b = evaluate(v);
-        if (b.any()) value[v] = std::move(b);
-      }
+      if (g.nodes[v].kind != GraphNodeKind::fault) value[v] = evaluate(v);
     } else {
       // Kleene iteration from the empty set: the operators are monotone, so this reaches the
       // least fixed point, which is what a single fault alone makes active.
@@ -188,9 +247,9 @@ std::vector<core::Bitset> propagate(const PropagationGraph& g, std::size_t mode,
       while (changed) {
         changed = false;
         for (std::size_t v : scc) {
-          core::Bitset b = evaluate(v);
-          const bool was_empty = value[v].size() == 0;
-          if (was_empty ? b.any() : b != value[v]) {
+          if (g.nodes[v].kind == GraphNodeKind::fault) continue;
+          FaultWindow b = evaluate(v);
+          if (b != value[v]) {
             value[v] = std::move(b);
             changed = true;
           }
@@ -202,18 +261,19 @@ std::vector<core::Bitset> propagate(const PropagationGraph& g, std::size_t mode,
       for (std::size_t p = a.in_start[v]; p < a.in_start[v + 1]; ++p) {
         const std::size_t src = g.edges[a.in_edge[p]].from;
         if (scc_of[src] == scc_of[v]) continue;
-        if (--pending_readers[src] == 0 && !keep(src)) value[src] = core::Bitset();
+        if (--pending_readers[src] == 0 && !keep(src)) value[src] = FaultWindow{};
       }
     }
   }
-  // Fault nodes never held a set (a fault's set is itself); give them one only when asked for
-  // everything: 10^5 faults × 10^5 bits would be a gigabyte.
-  for (std::size_t v = 0; v < n; ++v)
-    if (value[v].size() == 0 && keep(v)) {
-      value[v] = core::Bitset(fault_count);
-      if (g.nodes[v].kind == GraphNodeKind::fault) value[v].set(g.nodes[v].item);
-    }
-  return value;
+  std::vector<core::Bitset> out(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    if (!keep(v)) continue;
+    out[v] = g.nodes[v].kind == GraphNodeKind::fault
+                 ? FaultWindow::single(g.nodes[v].item).to_bitset(fault_count)
+                 : value[v].to_bitset(fault_count);
+    value[v] = FaultWindow{};
+  }
+  return out;
 }
 
 std::vector<AlarmWindow> alarm_windows(const PropagationGraph& g, std::size_t mode) {
