@@ -144,6 +144,8 @@ struct Monitor::Impl {
   std::vector<std::uint32_t> call_args;
   std::vector<Sample> scratch;
   std::map<const Expr*, std::uint32_t> vmemo;
+  std::map<std::size_t, std::uint32_t> signal_vnode;  // input index → vnode
+  std::map<std::uint32_t, std::uint32_t> atom_tnode;  // vnode → atom tnode
 
   std::vector<TNode> tnodes;
   std::map<const Expr*, std::uint32_t> tmemo;
@@ -188,10 +190,17 @@ struct Monitor::Impl {
         n.op = VOp::constant;
         n.c = e->number;
         break;
-      case Op::signal:
+      case Op::signal: {
+        // one value node per signal, however often it is named
+        auto s = signal_vnode.find(e->index);
+        if (s != signal_vnode.end()) return s->second;
         n.op = VOp::signal;
         n.a = static_cast<std::uint32_t>(e->index);
-        break;
+        const std::uint32_t id = add_v(n);
+        signal_vnode.emplace(e->index, id);
+        vmemo.emplace(e.get(), id);
+        return id;
+      }
       case Op::watchpoint: return watch_vnode.at(e->index);
       case Op::actionpoint: return action_vnode.at(e->index);
       case Op::tau: n.op = VOp::tau; break;
@@ -239,6 +248,12 @@ struct Monitor::Impl {
     if (!e->temporal) {
       n.op = TOp::atom;
       n.c0 = compile_v(e);
+      // one atom per value node: shared subformulas are evaluated once per step
+      auto a = atom_tnode.find(n.c0);
+      if (a != atom_tnode.end()) {
+        tmemo.emplace(e.get(), a->second);
+        return a->second;
+      }
     } else {
       switch (e->op) {
         case Op::not_op: n.op = TOp::not_op; break;
@@ -283,8 +298,11 @@ struct Monitor::Impl {
         default: n.horizon = std::max(ha, hb); break;
       }
     }
+    const bool atom = n.op == TOp::atom;
+    const std::uint32_t vnode = n.c0;
     std::uint32_t id = add_t(std::move(n));
     tmemo.emplace(e.get(), id);
+    if (atom) atom_tnode.emplace(vnode, id);
     return id;
   }
 
