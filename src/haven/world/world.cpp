@@ -118,10 +118,10 @@ class Builder {
     check_fences();
     check_obstacles();
     if (diags_.has_errors()) {
-      return core::fail(core::ErrorKind::invalid,
-                        fmt::format("the world has {} problem{}", diags_.error_count(),
-                                    diags_.error_count() == 1 ? "" : "s"),
-                        std::move(diags_));
+      // Count before moving the list away (argument evaluation order is unspecified).
+      const std::size_t n = diags_.error_count();
+      std::string message = fmt::format("the world has {} problem{}", n, n == 1 ? "" : "s");
+      return core::fail(core::ErrorKind::invalid, std::move(message), std::move(diags_));
     }
     return {};
   }
