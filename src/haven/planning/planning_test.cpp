@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include <gtest/gtest.h>
+#include <rapidcheck/gtest.h>
 
 #include "haven/planning/capabilities.hpp"
 #include "haven/planning/detail/test_fixtures.hpp"
@@ -572,6 +573,124 @@ TEST(Search, NonFiniteStateIsNeverACrash) {
   c.state.soc_fraction = std::numeric_limits<double>::infinity();
   auto d = c.decide();
   EXPECT_EQ(d.plan.terminal, Terminal::parachute);
+}
+
+// --- brute-force references on small random worlds ------------------------------------------
+
+// Every complete plan, in the depth-first order of the schemas, without bounds or cuts.
+void enumerate(const Problem& pr, const Context& ctx, const SchemaSet& set, const Node& node,
+               int root_diagnoses, std::vector<Step>& steps, std::vector<std::string>& used,
+               std::vector<Plan>& out) {
+  if (static_cast<std::size_t>(node.depth) >= pr.mission.waypoints.size() + 8) return;
+  for (const auto& s : set.schemas()) {
+    if (s->root_only() && !node.root) continue;
+    s->expand(ctx, node, [&](Candidate&& c) {
+      if (c.not_applicable) return false;
+      auto p = predict_forward(ctx, node, c.outcome, s->name());
+      if (!p) return false;
+      const std::size_t mark = steps.size();
+      steps.insert(steps.end(), p->steps.begin(), p->steps.end());
+      used.emplace_back(s->name());
+      if (c.outcome.terminal) {
+        Plan plan;
+        plan.terminal = *c.outcome.terminal;
+        plan.severity = p->node.severity;
+        plan.goals_lost = p->node.goals_lost;
+        int flown = 0;
+        for (const auto& [id, n] : p->node.state.procedures_flown) flown += static_cast<int>(n);
+        plan.diagnoses = flown - root_diagnoses;
+        plan.energy_margin = p->node.battery.soc_pessimistic - pr.limits.soc_landing_reserve;
+        plan.duration_s = p->node.state.t_s - pr.state.t_s;
+        plan.schemas = used;
+        plan.steps = steps;
+        plan.site = c.outcome.site;
+        out.push_back(std::move(plan));
+      } else {
+        p->node.caps = get_ac_capabilities(pr.model, p->node.state, p->node.health);
+        enumerate(pr, ctx, set, p->node, root_diagnoses, steps, used, out);
+      }
+      steps.resize(mark);
+      used.pop_back();
+      return false;
+    });
+  }
+}
+
+Case random_case() {
+  Case c;
+  c.mission.allow_shortcuts = *rc::gen::arbitrary<bool>();
+  for (auto& w : c.mission.waypoints) w.no_skip = *rc::gen::inRange(0, 4) == 0;
+  c.mission.waypoints.resize(*rc::gen::inRange<std::size_t>(0, 5));
+  c.air.foreign.clear();
+  const int n = *rc::gen::inRange(0, 4);
+  for (int i = 0; i < n; ++i) {
+    const double x = *rc::gen::inRange(-300, 400), y = *rc::gen::inRange(-200, 300);
+    const double t0 = *rc::gen::inRange(900, 1300);
+    c.air.foreign.push_back({"r" + std::to_string(i), x, x + *rc::gen::inRange(10, 150), y,
+                             y + *rc::gen::inRange(10, 150), 0, 120, t0,
+                             t0 + *rc::gen::inRange(10, 400)});
+  }
+  if (*rc::gen::arbitrary<bool>()) c.air.fences.clear();
+  c.state.soc_fraction = *rc::gen::inRange(20, 90) / 100.0;
+  switch (*rc::gen::inRange(0, 4)) {
+    case 0: c.lidar_bad(); break;
+    case 1: c.ambiguity(); break;
+    case 2: c.health.labels[Ids::battery] = FaultLabel::bad; break;
+    default: break;
+  }
+  if (*rc::gen::arbitrary<bool>()) c.model = testing::s1000_model(true);
+  c.health.labels.resize(c.model.faults.size(), FaultLabel::good);
+  return c;
+}
+
+std::vector<Plan> all_plans(const Case& c) {
+  std::vector<Plan> out;
+  std::vector<Step> steps;
+  std::vector<std::string> used;
+  auto pr = c.problem();
+  auto ctx = c.ctx();
+  const auto set = table1_schemas();
+  auto root = root_node(pr);
+  int flown = 0;
+  for (const auto& [id, n] : root.state.procedures_flown) flown += static_cast<int>(n);
+  enumerate(pr, ctx, set, root, flown, steps, used, out);
+  return out;
+}
+
+RC_GTEST_PROP(SearchProperty, BestEqualsTheOptimumOfAnExhaustiveEnumeration, ()) {
+  Case c = random_case();
+  const auto plans = all_plans(c);
+  RC_ASSERT(!plans.empty());  // P is always there
+  const Plan* opt = &plans.front();
+  for (const auto& p : plans)
+    if (better(p, *opt)) opt = &p;
+  c.options.mode = SearchMode::best;
+  const auto d = c.decide();
+  RC_ASSERT(d.status != SearchStatus::best_so_far);
+  // Same place in the plan order (neither is better than the other).
+  RC_ASSERT(!better(d.plan, *opt));
+  RC_ASSERT(!better(*opt, d.plan));
+  RC_ASSERT(d.plan.terminal == opt->terminal);
+  RC_ASSERT(d.plan.severity == opt->severity);
+}
+
+RC_GTEST_PROP(SearchProperty, FirstEqualsTheFirstPlanOfThePapersOrder, ()) {
+  Case c = random_case();
+  const auto plans = all_plans(c);
+  RC_ASSERT(!plans.empty());
+  const auto d = c.decide();
+  RC_ASSERT(d.plan.schemas == plans.front().schemas);
+  RC_ASSERT(d.plan.terminal == plans.front().terminal);
+  RC_ASSERT(d.plan.site == plans.front().site);
+}
+
+RC_GTEST_PROP(SearchProperty, AnswersWithinTheNodeBudgetAlways, ()) {
+  Case c = random_case();
+  c.options.budget.max_nodes = *rc::gen::inRange<std::size_t>(0, 30);
+  c.options.mode = *rc::gen::arbitrary<bool>() ? SearchMode::best : SearchMode::first;
+  const auto d = c.decide();
+  RC_ASSERT(d.trace.expanded <= c.options.budget.max_nodes);
+  RC_ASSERT(!d.plan.schemas.empty() || d.plan.terminal == Terminal::mission_complete);
 }
 
 }  // namespace
