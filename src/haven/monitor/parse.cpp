@@ -999,10 +999,11 @@ core::Result<Spec> parse_spec(std::string_view text, const std::string& file,
       !diag.has_errors())
     diag.error({file, 1, 1}, "the spec has no formulas, watchpoints or actionpoints",
                "add an FTSPEC or PTSPEC section");
-  if (diag.has_errors())
-    return core::fail(core::ErrorKind::parse,
-                      fmt::format("{}: {} error(s) in the monitor spec", file, diag.error_count()),
-                      std::move(diag));
+  if (diag.has_errors()) {
+    std::string message =
+        fmt::format("{}: {} error(s) in the monitor spec", file, diag.error_count());
+    return core::fail(core::ErrorKind::parse, std::move(message), std::move(diag));
+  }
   if (warnings) warnings->append(diag);
   return spec;
 }

@@ -244,10 +244,10 @@ core::Result<Trace> parse_trace_csv(std::string_view text, const std::string& fi
   }
   if (!have_header) error(1, 1, "the trace is empty: expected a header line of signal names");
   (void)r2u2;
-  if (diag.has_errors())
-    return core::fail(core::ErrorKind::parse,
-                      fmt::format("{}: {} error(s) in the trace", file, diag.error_count()),
-                      std::move(diag));
+  if (diag.has_errors()) {
+    std::string message = fmt::format("{}: {} error(s) in the trace", file, diag.error_count());
+    return core::fail(core::ErrorKind::parse, std::move(message), std::move(diag));
+  }
   return trace;
 }
 
