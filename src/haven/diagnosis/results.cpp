@@ -499,12 +499,14 @@ core::Result<std::vector<ResultEntry>> parse_results(std::string_view text,
   } else {
     parse_csv(text, out, entries);
   }
-  if (out.diagnostics().has_errors())
-    return core::fail(core::ErrorKind::parse,
-                      fmt::format("{}: {} problem{} in the test results", file_name,
-                                  out.diagnostics().error_count(),
-                                  out.diagnostics().error_count() == 1 ? "" : "s"),
-                      std::move(out.diagnostics()));
+  if (out.diagnostics().has_errors()) {
+    // Counted before the diagnostics are moved into the error.
+    const std::size_t n = out.diagnostics().error_count();
+    return core::fail(
+        core::ErrorKind::parse,
+        fmt::format("{}: {} problem{} in the test results", file_name, n, n == 1 ? "" : "s"),
+        std::move(out.diagnostics()));
+  }
   return entries;
 }
 
@@ -528,11 +530,12 @@ core::Result<std::vector<Observation>> resolve_results(const std::vector<ResultE
     }
     observations[it->second] = {e.result, e.t_s.value_or(0)};
   }
-  if (problems.has_errors())
+  if (problems.has_errors()) {
+    const std::size_t n = problems.error_count();
     return core::fail(core::ErrorKind::usage,
-                      fmt::format("{} unknown test id{} in the test results",
-                                  problems.error_count(), problems.error_count() == 1 ? "" : "s"),
+                      fmt::format("{} unknown test id{} in the test results", n, n == 1 ? "" : "s"),
                       std::move(problems));
+  }
   return observations;
 }
 

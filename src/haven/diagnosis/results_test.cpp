@@ -93,6 +93,7 @@ TEST(Results, CsvProblemsAreAllReportedWithLineAndColumn) {
   ASSERT_FALSE(r.has_value());
   const auto& items = r.error().details.items();
   ASSERT_EQ(items.size(), 4u);
+  EXPECT_THAT(r.error().message, HasSubstr("4 problems"));
   EXPECT_EQ(items[0].location.line, 2u);
   EXPECT_EQ(items[1].location.line, 3u);
   EXPECT_EQ(items[1].location.column, 4u);
