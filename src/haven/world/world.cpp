@@ -332,6 +332,17 @@ class Builder {
     for (const auto& p : f.ring) {
       if (!position_ok(p, where, what)) return false;
     }
+    // Boost.Geometry throws on some degenerate input (e.g. a centroid of zero area): a located
+    // error, never an exception out of build().
+    try {
+      return polygon_footprint(f, where, what);
+    } catch (const std::exception& e) {
+      diags_.error(where, fmt::format("{}: the polygon cannot be used: {}", what, e.what()));
+      return false;
+    }
+  }
+
+  bool polygon_footprint(Footprint& f, const core::SourceLocation& where, const std::string& what) {
     Polygon2 poly;
     for (const auto& p : f.ring) bg::append(poly.outer(), enu(p));
     bg::append(poly.outer(), enu(f.ring.front()));
