@@ -586,7 +586,7 @@ std::string write_geojson(const world::World& w) {
   if (d.datum.home_amsl_m) settings["homeAmsl"] = *d.datum.home_amsl_m;
   settings["terrainElevation"] = d.terrain.flat_elevation_amsl_m;
   ordered_json root{{"type", "FeatureCollection"}, {"haven", settings}, {"features", features}};
-  return root.dump(2) + "\n";
+  return root.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace haven::io

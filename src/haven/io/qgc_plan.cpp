@@ -437,7 +437,7 @@ core::Result<std::string> write_qgc_plan(const world::World& w, const world::Fli
   root["mission"] = mission;
   root["geoFence"] = {{"version", 2}, {"circles", circles}, {"polygons", polygons}};
   root["rallyPoints"] = {{"version", 2}, {"points", rally}};
-  return root.dump(4) + "\n";
+  return root.dump(4, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace haven::io
