@@ -16,6 +16,7 @@ TEST(DidYouMean, EditDistanceIsLevenshtein) {
   EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);
   EXPECT_EQ(edit_distance("", "abc"), 3u);
   EXPECT_EQ(edit_distance("same", "same"), 0u);
+  EXPECT_EQ(edit_distance("atuo", "auto"), 1u);  // an adjacent swap is one edit
 }
 
 }  // namespace

@@ -31,7 +31,8 @@ Result<std::string> read_text_file(const std::filesystem::path& path) {
 
 Result<void> write_file_atomically(const std::filesystem::path& path, std::string_view content) {
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
-  std::string tmpl = (dir / ("." + path.filename().string() + ".tmpXXXXXX")).string();
+  // fmt rather than string concatenation: g++ 12 -O2 raises a false -Wrestrict on the latter.
+  std::string tmpl = (dir / fmt::format(".{}.tmpXXXXXX", path.filename().string())).string();
   const int fd = ::mkstemp(tmpl.data());
   if (fd < 0) {
     return fail(ErrorKind::unreadable,

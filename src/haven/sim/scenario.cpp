@@ -175,7 +175,7 @@ core::Result<Scenario> parse_scenario(std::string_view text, const std::filesyst
         tf.source = r.at(f);
         r.keys(f,
                {"at_s", "kind", "sensor", "magnitude", "rate_per_s", "capacity_factor",
-                "resistance_factor"},
+                "resistance_factor", "value"},
                "a fault");
         if (auto v = r.number(f, "at_s", 0, 1e7))
           tf.at_s = *v;
@@ -210,6 +210,7 @@ core::Result<Scenario> parse_scenario(std::string_view text, const std::filesyst
             tf.sensor.start_s = tf.at_s;
             tf.sensor.magnitude = r.number(f, "magnitude", -1e4, 1e4).value_or(0);
             tf.sensor.rate_per_s = r.number(f, "rate_per_s", -1e3, 1e3).value_or(0);
+            tf.sensor.stuck_value = r.number(f, "value", -1e4, 1e4);
           }
         }
         s.faults.push_back(tf);

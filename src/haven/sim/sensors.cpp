@@ -59,17 +59,21 @@ double SensorSuite::apply_faults(Sensor sensor, double t_s, double healthy, doub
                                  Rng& rng) const {
   double value = healthy;
   bool stuck = false;
+  std::optional<double> frozen;
   for (const auto& f : faults_) {
     if (f.sensor != sensor || t_s < f.start_s) continue;
     switch (f.kind) {
-      case SensorFaultKind::stuck: stuck = true; break;
+      case SensorFaultKind::stuck:
+        stuck = true;
+        if (f.stuck_value) frozen = f.stuck_value;
+        break;
       case SensorFaultKind::bias: value += f.magnitude; break;
       case SensorFaultKind::drift: value += f.rate_per_s * (t_s - f.start_s); break;
       case SensorFaultKind::dropout: return kNaN;
       case SensorFaultKind::noise: value += rng.normal(0, f.magnitude); break;
     }
   }
-  if (stuck) return last_healthy;
+  if (stuck) return frozen ? *frozen : last_healthy;
   last_healthy = value;
   return value;
 }

@@ -4,7 +4,8 @@
 // is NaN — the monitors turn NaN into ERROR and so into UNKNOWN test results.
 //
 // Fault semantics, from `start_s` on:
-//   stuck   the reading freezes at its last healthy value
+//   stuck   the reading freezes at its last healthy value (or at `stuck_value`, e.g. the
+//           return off a bush it took just before it froze)
 //   bias    + magnitude
 //   drift   + rate_per_s · (t − start_s)
 //   dropout NaN
@@ -31,8 +32,9 @@ struct SensorFault {
   Sensor sensor = Sensor::lidar;
   SensorFaultKind kind = SensorFaultKind::stuck;
   double start_s = 0;
-  double magnitude = 0;   // m (bias), m (noise sigma)
-  double rate_per_s = 0;  // m/s (drift)
+  double magnitude = 0;               // m (bias), m (noise sigma)
+  double rate_per_s = 0;              // m/s (drift)
+  std::optional<double> stuck_value;  // stuck: the frozen reading; default the last healthy one
 };
 
 struct SensorNoise {

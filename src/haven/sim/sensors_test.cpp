@@ -29,7 +29,7 @@ TEST(SensorSuite, HealthySensorsReadTheTruth) {
 }
 
 TEST(SensorSuite, StuckLidarFreezesAtItsLastHealthyValueWhileTheOthersFollowAClimb) {
-  SensorSuite suite(quiet(), {{Sensor::lidar, SensorFaultKind::stuck, 120, 0, 0}}, 1);
+  SensorSuite suite(quiet(), {{Sensor::lidar, SensorFaultKind::stuck, 120, 0, 0, std::nullopt}}, 1);
   suite.read(at(119, 4), 0, 0);
   const auto during = suite.read(at(125, 8), 0, 0);
   EXPECT_DOUBLE_EQ(during.alt_lidar_m, 4);
@@ -37,11 +37,20 @@ TEST(SensorSuite, StuckLidarFreezesAtItsLastHealthyValueWhileTheOthersFollowACli
   EXPECT_DOUBLE_EQ(during.alt_gps_m, 8);
 }
 
+TEST(SensorSuite, StuckAtAGivenValueReadsItWhateverTheTruth) {
+  SensorFault f{Sensor::lidar, SensorFaultKind::stuck, 10, 0, 0, std::nullopt};
+  f.stuck_value = 2.05;
+  SensorSuite suite(quiet(), {f}, 1);
+  EXPECT_DOUBLE_EQ(suite.read(at(5, 4), 0, 0).alt_lidar_m, 4);
+  EXPECT_DOUBLE_EQ(suite.read(at(11, 4), 0, 0).alt_lidar_m, 2.05);
+  EXPECT_DOUBLE_EQ(suite.read(at(12, 8), 0, 0).alt_lidar_m, 2.05);
+}
+
 TEST(SensorSuite, BiasDriftAndDropoutApplyFromTheirStart) {
   SensorSuite suite(quiet(),
-                    {{Sensor::baro, SensorFaultKind::bias, 10, 3, 0},
-                     {Sensor::gps, SensorFaultKind::drift, 10, 0, 0.5},
-                     {Sensor::lidar, SensorFaultKind::dropout, 20, 0, 0}},
+                    {{Sensor::baro, SensorFaultKind::bias, 10, 3, 0, std::nullopt},
+                     {Sensor::gps, SensorFaultKind::drift, 10, 0, 0.5, std::nullopt},
+                     {Sensor::lidar, SensorFaultKind::dropout, 20, 0, 0, std::nullopt}},
                     1);
   const auto before = suite.read(at(5, 4), 0, 0);
   EXPECT_DOUBLE_EQ(before.alt_baro_m, 4);
@@ -60,7 +69,8 @@ TEST(SensorSuite, LidarOutOfRangeReadsNaN) {
 // A fault in one sensor must not change what the others read: every sensor draws its own noise.
 TEST(SensorSuite, AFaultInOneSensorLeavesTheOthersNoiseUnchanged) {
   SensorSuite healthy(SensorNoise{}, {}, 99);
-  SensorSuite faulty(SensorNoise{}, {{Sensor::lidar, SensorFaultKind::noise, 0, 2.0, 0}}, 99);
+  SensorSuite faulty(SensorNoise{},
+                     {{Sensor::lidar, SensorFaultKind::noise, 0, 2.0, 0, std::nullopt}}, 99);
   for (int i = 0; i < 50; ++i) {
     const auto a = healthy.read(at(i, 4), 0, 0);
     const auto b = faulty.read(at(i, 4), 0, 0);
