@@ -230,8 +230,7 @@ std::vector<Route> WorldAirspace::routes(const LandingSiteInfo& site, const Posi
 }
 
 PrognosticsEnergy::PrognosticsEnergy(const prognostics::Aircraft& aircraft)
-    : aircraft_(aircraft),
-      predictor_(aircraft.predictor()),
+    : predictor_(aircraft.predictor()),
       nominal_(aircraft.nominal_limits()),
       pessimistic_(aircraft.pessimistic_limits()),
       corner_(aircraft.uncertainty.corner()) {

@@ -62,7 +62,6 @@ class PrognosticsEnergy final : public EnergyModel {
   double min_soc_for_distance(double distance_m, double max_speed_mps) const override;
 
  private:
-  const prognostics::Aircraft& aircraft_;
   prognostics::Predictor predictor_;
   prognostics::Limits nominal_;
   prognostics::Limits pessimistic_;
