@@ -208,7 +208,7 @@ core::Result<Diagnosis> diagnosis_from_json(std::string_view text, const fml::Co
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text.begin(), text.end());
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse errors, and numbers out of range
     return core::fail(core::ErrorKind::parse, fmt::format("{}: {}", file_name, e.what()));
   }
   try {

@@ -160,6 +160,17 @@ class PlanReader {
     if ((has_mode || has_alt || has_terrain) && !(has_mode && has_alt && has_terrain)) {
       r_.error(item, "AltitudeMode, Altitude and AMSLAltAboveTerrain must be given together");
     }
+    // MAV_CMD and MAV_FRAME are 16-bit and 8-bit enums: anything else cannot be a command (and
+    // must not reach the int conversion below).
+    if (command && !(*command >= 0 && *command <= 65535)) {
+      r_.error(*item.find("command"),
+               fmt::format("command {} is not a MAV_CMD (0…65535)", *command));
+      command.reset();
+    }
+    if (frame && !(*frame >= 0 && *frame <= 255)) {
+      r_.error(*item.find("frame"), fmt::format("frame {} is not a MAV_FRAME (0…255)", *frame));
+      frame.reset();
+    }
     if (!frame || !command || !params) return;
     std::array<double, 7> p{};
     for (std::size_t i = 0; i < 7; ++i) {

@@ -87,6 +87,14 @@ core::Result<world::WorldData> read_wpl(std::string_view text, const std::string
       v[i] = *d;
     }
     if (!ok) continue;
+    // Frame (MAV_FRAME, 8 bit) and command (MAV_CMD, 16 bit) must fit before they become ints.
+    if (!(v[2] >= 0 && v[2] <= 255) || !(v[3] >= 0 && v[3] <= 65535)) {
+      diags.error(
+          {file, line_no, columns[2]},
+          fmt::format("frame {} / command {} is not a MAV_FRAME (0…255) / MAV_CMD (0…65535)", v[2],
+                      v[3]));
+      continue;
+    }
     const int frame = static_cast<int>(v[2]);
     const int command = static_cast<int>(v[3]);
     if (!seen_home) {

@@ -45,6 +45,11 @@ core::Result<json> parse_json(std::string_view text, std::string_view file) {
     d.error(location_of(text, file, e.byte > 0 ? e.byte - 1 : 0),
             fmt::format("not valid JSON: {}", e.what()));
     return core::fail(core::ErrorKind::parse, fmt::format("{}: cannot parse", file), d);
+  } catch (const json::exception& e) {
+    // e.g. out_of_range 406: a number too large for a double (found by fuzz_health).
+    core::Diagnostics d;
+    d.error(location_of(text, file, 0), fmt::format("not valid JSON: {}", e.what()));
+    return core::fail(core::ErrorKind::parse, fmt::format("{}: cannot parse", file), d);
   }
 }
 

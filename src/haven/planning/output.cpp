@@ -271,6 +271,9 @@ core::Result<Plan> parse_plan_json(std::string_view text, std::string_view file,
     }
     diags.error(loc, fmt::format("not valid JSON: {}", e.what()));
     return core::fail(core::ErrorKind::parse, fmt::format("{}: cannot parse", file), diags);
+  } catch (const nlohmann::json::exception& e) {  // a number out of range
+    diags.error({std::string(file), 1, 1}, fmt::format("not valid JSON: {}", e.what()));
+    return core::fail(core::ErrorKind::parse, fmt::format("{}: cannot parse", file), diags);
   }
   Plan p;
   auto number = [&](const nlohmann::json& o, const char* key, double& out, bool required) {
