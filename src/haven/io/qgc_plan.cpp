@@ -203,7 +203,7 @@ class PlanReader {
     if (has_mode) {
       const JsonValue* mode = item.find("AltitudeMode");
       const JsonValue* alt = item.find("Altitude");
-      if (mode->is_number() && static_cast<int>(mode->number) == 3 && alt->is_number()) {
+      if (mode && alt && mode->is_number() && mode->number == 3 && alt->is_number()) {
         w.altitude = {alt->number, core::AltitudeReference::agl};  // CalcAboveTerrain
       }
     }
