@@ -240,7 +240,6 @@ core::Result<RunResult> run(const sim::Scenario& scenario, bool keep_log) {
   const auto to_sim = [&](const planning::Position& p) {
     return core::Enu{p.east_m, p.north_m, p.alt_amsl_m - home_amsl_m};
   };
-  double last_vertical_speed = 0;
   bool exhausted = false;
   const double cruise =
       aircraft_ref.speeds.cruise_speed_mps > 0 ? aircraft_ref.speeds.cruise_speed_mps : 5;
@@ -344,7 +343,6 @@ core::Result<RunResult> run(const sim::Scenario& scenario, bool keep_log) {
       }
     }
     const double accel_up = (after.velocity.up_m - before_up) / scenario.dt_s;
-    last_vertical_speed = after.velocity.up_m;
     const auto reading = sensors.read(after, ground_up_m(after.position), accel_up);
 
     runtime::SensorFrame frame;
@@ -389,7 +387,6 @@ core::Result<RunResult> run(const sim::Scenario& scenario, bool keep_log) {
     return false;
   };
   scheduler.run(scenario.duration_s, done);
-  (void)last_vertical_speed;
 
   const auto& vs = vehicle.state();
   result.end_t_s = vs.t_s;
