@@ -48,15 +48,12 @@ const Problem& problem(int tests, int faults, int density_pct, int failed_pct, i
   mm.observable.assign(static_cast<std::size_t>(tests), true);
   mm.cover.assign(static_cast<std::size_t>(tests),
                   haven::core::Bitset(static_cast<std::size_t>(faults)));
-  p.aos.faults = static_cast<std::uint32_t>(faults);
-  p.aos.tests = static_cast<std::uint32_t>(tests);
-  p.aos.d.assign(static_cast<std::size_t>(tests) * static_cast<std::size_t>(faults), 0);
+  p.aos.resize(static_cast<std::uint32_t>(faults), static_cast<std::uint32_t>(tests));
   for (int t = 0; t < tests; ++t)
     for (int f = 0; f < faults; ++f)
       if (u(rng) < density_pct / 100.0) {
         mm.cover[static_cast<std::size_t>(t)].set(static_cast<std::size_t>(f));
-        p.aos.d[static_cast<std::size_t>(f) * static_cast<std::size_t>(tests) +
-                static_cast<std::size_t>(t)] = 1;
+        p.aos.set(static_cast<std::uint32_t>(f), static_cast<std::uint32_t>(t));
       }
   m.matrices.push_back(std::move(mm));
   for (int t = 0; t < tests; ++t) {
