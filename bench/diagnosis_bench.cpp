@@ -99,22 +99,48 @@ const Problem& problem_of(const benchmark::State& s) {
                  static_cast<int>(s.range(4)));
 }
 
-// Labels + single-fault candidates + ambiguity groups from the results.
+// Labels + single-fault candidates + inconsistent tests + ambiguity groups from the results,
+// as the on-board loop runs it: a Diagnoser keeps its buffers between calls (like AOS's
+// preallocated failure-mode array).
 void BM_Full(benchmark::State& state) {
   const Problem& p = problem_of(state);
-  std::size_t groups = 0, suspects = 0;
+  haven::diagnosis::Diagnoser d(p.model);
+  for (auto _ : state) {
+    d.run(0, p.results);
+    benchmark::DoNotOptimize(d.labels().bad.words());
+    benchmark::DoNotOptimize(d.groups().data());
+  }
+  state.counters["groups"] = static_cast<double>(d.groups().size());
+  state.counters["suspects"] = static_cast<double>(d.labels().suspect.count());
+}
+BENCHMARK(BM_Full)->Apply(args);
+
+// The same through the value API (compute_labels + ambiguity_groups, fresh vectors each call).
+void BM_FullValues(benchmark::State& state) {
+  const Problem& p = problem_of(state);
   for (auto _ : state) {
     auto labels =
         haven::diagnosis::compute_labels(p.model.matrices[0], p.model.faults.size(), p.results);
     auto g = haven::diagnosis::ambiguity_groups(p.model, 0, labels, p.results);
-    groups = g.size();
-    suspects = labels.suspect.count();
-    benchmark::DoNotOptimize(g);
+    benchmark::DoNotOptimize(labels.bad.words());
+    benchmark::DoNotOptimize(g.data());
   }
-  state.counters["groups"] = static_cast<double>(groups);
-  state.counters["suspects"] = static_cast<double>(suspects);
 }
-BENCHMARK(BM_Full)->Apply(args);
+BENCHMARK(BM_FullValues)->Apply(args);
+
+// Labels only (GOOD/BAD/SUSPECT/UNKNOWN + SF + inconsistent tests), buffers reused: the same
+// output as the AOS loop computes, plus SF.
+void BM_Labels(benchmark::State& state) {
+  const Problem& p = problem_of(state);
+  haven::diagnosis::LabelSets labels;
+  std::vector<std::size_t> failed;
+  for (auto _ : state) {
+    haven::diagnosis::compute_labels(p.model.matrices[0], p.model.faults.size(), p.results, labels,
+                                     failed);
+    benchmark::DoNotOptimize(labels.bad.words());
+  }
+}
+BENCHMARK(BM_Labels)->Apply(args);
 
 // The AOS two-pass loop (labels only) on the same inputs.
 void BM_Aos(benchmark::State& state) {

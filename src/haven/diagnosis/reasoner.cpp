@@ -6,6 +6,10 @@
 #include <cmath>
 #include <numeric>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <fmt/format.h>
 
 namespace haven::diagnosis {
@@ -13,12 +17,6 @@ namespace haven::diagnosis {
 namespace {
 
 using core::Bitset;
-
-Bitset all_faults(std::size_t fault_count) {
-  Bitset all(fault_count);
-  all.set_all();
-  return all;
-}
 
 std::vector<bool> enabled_tests(const fml::CompiledModel& model,
                                 std::span<const ProcedureRef> active) {
@@ -37,43 +35,174 @@ TestResult effective_result(const fml::CompiledModel& model, const fml::ModeMatr
   return raw;
 }
 
-// BAD, SUSPECT, UNKNOWN, SF and the inconsistent tests from GOOD and the failed tests.
-void derive_from_failed(const fml::ModeMatrix& matrix, std::span<const std::size_t> failed,
-                        LabelSets& labels) {
+// `b` becomes the empty set over n elements, keeping its storage when the size matches.
+void reset_to(Bitset& b, std::size_t n) {
+  if (b.size() != n)
+    b = Bitset(n);
+  else
+    b.clear();
+}
+
+// BAD, SUSPECT, UNKNOWN, SF and the inconsistent tests from GOOD and the failed tests, into the
+// storage `labels` already has (one pass over the failed tests' words, one over all words).
+// kWords > 0: the row length fixed at compile time (small models), the sets kept in registers.
+template <std::size_t kWords, class Rows>
+void derive_from_failed(const Rows& rows, std::span<const std::size_t> failed, LabelSets& labels) {
   const std::size_t fault_count = labels.good.size();
-  labels.bad = Bitset(fault_count);
-  labels.suspect = Bitset(fault_count);
-  labels.single_fault = Bitset(fault_count);
+  // Every word of these is written at the end; they only need the right size (and zeros in
+  // the generic path, which accumulates in place).
+  for (Bitset* b : {&labels.bad, &labels.suspect, &labels.single_fault, &labels.unknown}) {
+    if (b->size() != fault_count)
+      *b = Bitset(fault_count);
+    else if constexpr (kWords == 0)
+      b->clear();
+  }
   labels.inconsistent_tests.clear();
-  Bitset residual(fault_count);
-  const std::size_t words = labels.good.word_count();
-  const Bitset::Word* good = labels.good.words();
-  Bitset::Word* bad = labels.bad.words();
-  Bitset::Word* conflict_union = labels.suspect.words();
-  Bitset::Word* sf = labels.single_fault.words();
-  if (!failed.empty()) labels.single_fault.set_all();
+  const std::size_t words = kWords > 0 ? kWords : labels.good.word_count();
+  assert(words == labels.good.word_count());
+  const std::size_t tail = fault_count % Bitset::kWordBits;
+  const Bitset::Word tail_mask = tail != 0 ? (Bitset::Word{1} << tail) - 1 : ~Bitset::Word{0};
+  // Local copies when the size is fixed (no aliasing with the rows), else the sets themselves.
+  constexpr std::size_t kLocal = kWords > 0 ? kWords : 1;
+  Bitset::Word good_l[kLocal], bad_l[kLocal] = {}, cu_l[kLocal] = {}, sf_l[kLocal];
+  const Bitset::Word* good = kWords > 0 ? good_l : labels.good.words();
+  Bitset::Word* bad = kWords > 0 ? bad_l : labels.bad.words();
+  Bitset::Word* conflict_union = kWords > 0 ? cu_l : labels.suspect.words();
+  Bitset::Word* sf = kWords > 0 ? sf_l : labels.single_fault.words();
+  if constexpr (kWords > 0) std::copy_n(labels.good.words(), kWords, good_l);
+  // SF starts as "everything" and is ANDed with each failed cover, which trims it.
+  std::fill(sf, sf + words, failed.empty() ? Bitset::Word{0} : ~Bitset::Word{0});
   for (std::size_t t : failed) {
-    const Bitset::Word* cover = matrix.cover[t].words();
-    std::size_t count = 0;
+    const Bitset::Word* cover = rows(t);
+    // |C_t| ∈ {0, 1, more}: the number of non-zero words and whether the last one has one bit
+    // (no popcount: the portable build has no popcnt instruction).
+    std::size_t nonzero_words = 0;
     std::size_t last_word = 0;
+    bool one_bit = false;
     for (std::size_t w = 0; w < words; ++w) {
       const Bitset::Word c = cover[w] & ~good[w];
       sf[w] &= cover[w];
+      conflict_union[w] |= c;
       if (c) {
-        count += static_cast<std::size_t>(std::popcount(c));
+        ++nonzero_words;
         last_word = w;
-        conflict_union[w] |= c;
+        one_bit = (c & (c - 1)) == 0;
       }
     }
-    if (count == 0) labels.inconsistent_tests.push_back(t);
-    if (count == 1) bad[last_word] |= cover[last_word] & ~good[last_word];
+    if (nonzero_words == 0) [[unlikely]]
+      labels.inconsistent_tests.push_back(t);
+    if (nonzero_words == 1 && one_bit) bad[last_word] |= cover[last_word] & ~good[last_word];
   }
-  labels.single_fault.subtract(labels.good);
-  labels.suspect.subtract(labels.bad);
-  labels.unknown = all_faults(fault_count);
-  labels.unknown.subtract(labels.good);
-  labels.unknown.subtract(labels.bad);
-  labels.unknown.subtract(labels.suspect);
+  Bitset::Word* out_bad = labels.bad.words();
+  Bitset::Word* out_suspect = labels.suspect.words();
+  Bitset::Word* out_sf = labels.single_fault.words();
+  Bitset::Word* out_unknown = labels.unknown.words();
+  for (std::size_t w = 0; w < words; ++w) {
+    const Bitset::Word g = good[w], b = bad[w], cu = conflict_union[w];
+    out_sf[w] = sf[w] & ~g;
+    // BAD ⊆ ∪ C_t, so UNKNOWN = ¬(GOOD ∪ ∪ C_t); bits past the size stay zero.
+    out_unknown[w] = ~(g | cu) & (w + 1 == words ? tail_mask : ~Bitset::Word{0});
+    out_suspect[w] = cu & ~b;
+    out_bad[w] = b;
+  }
+}
+
+template <class Rows>
+void derive_any(const Rows& rows, std::span<const std::size_t> failed, LabelSets& labels) {
+  switch (labels.good.word_count()) {
+    case 1: derive_from_failed<1>(rows, failed, labels); break;
+    case 2: derive_from_failed<2>(rows, failed, labels); break;
+    default: derive_from_failed<0>(rows, failed, labels); break;
+  }
+}
+
+// D-matrix rows as word pointers: the model's bitsets, or one flat array (row t at t·words).
+struct CoverRows {
+  const fml::ModeMatrix* matrix;
+  const Bitset::Word* operator()(std::size_t t) const { return matrix->cover[t].words(); }
+};
+struct FlatRows {
+  const Bitset::Word* base;
+  std::size_t words;
+  const Bitset::Word* operator()(std::size_t t) const { return base + t * words; }
+};
+
+// Bit i of `pass` / `fail`: results[i] is PASS / FAIL (len ≤ 64). SSE2 compares 16 results at
+// once where available; the scalar loop is the reference and the tail.
+[[gnu::always_inline]] inline void result_masks(const TestResult* results, std::size_t len,
+                                                std::uint64_t& pass, std::uint64_t& fail) {
+  pass = 0;
+  fail = 0;
+  std::size_t i = 0;
+#if defined(__SSE2__)
+  const __m128i p = _mm_set1_epi8(static_cast<char>(TestResult::pass));
+  const __m128i f = _mm_set1_epi8(static_cast<char>(TestResult::fail));
+  for (; i + 16 <= len; i += 16) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(results + i));
+    pass |= std::uint64_t{static_cast<std::uint16_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, p)))} << i;
+    fail |= std::uint64_t{static_cast<std::uint16_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, f)))} << i;
+  }
+#endif
+  for (; i < len; ++i) {
+    pass |= std::uint64_t{results[i] == TestResult::pass} << i;
+    fail |= std::uint64_t{results[i] == TestResult::fail} << i;
+  }
+}
+
+// GOOD := ∪ rows of the passed tests (only those rows are read); failed[0, returned count) gets
+// the failed tests, ascending (room for effective.size()). kWords > 0 fixes the row length at
+// compile time (small models).
+template <std::size_t kWords, class Rows>
+std::size_t or_passed_rows(const Rows& rows, std::span<const TestResult> effective,
+                           std::size_t words, Bitset::Word* good, std::size_t* failed) {
+  const std::size_t n = effective.size();
+  std::size_t failed_count = 0;
+  if constexpr (kWords > 0) std::fill_n(good, kWords, Bitset::Word{0});
+  for (std::size_t base = 0; base < n; base += 64) {
+    std::uint64_t pass = 0, fail = 0;
+    result_masks(effective.data() + base, std::min<std::size_t>(64, n - base), pass, fail);
+    if constexpr (kWords > 0) {
+      Bitset::Word acc[kWords];  // in registers: no store per row
+      std::copy_n(good, kWords, acc);
+      while (pass) {
+        const Bitset::Word* row = rows(base + static_cast<std::size_t>(std::countr_zero(pass)));
+        for (std::size_t w = 0; w < kWords; ++w) acc[w] |= row[w];
+        pass &= pass - 1;
+      }
+      std::copy_n(acc, kWords, good);
+    } else {
+      while (pass) {
+        const Bitset::Word* row = rows(base + static_cast<std::size_t>(std::countr_zero(pass)));
+        for (std::size_t w = 0; w < words; ++w) good[w] |= row[w];
+        pass &= pass - 1;
+      }
+    }
+    while (fail) {
+      failed[failed_count++] = base + static_cast<std::size_t>(std::countr_zero(fail));
+      fail &= fail - 1;
+    }
+  }
+  return failed_count;
+}
+
+// Labels from effective results; failed[0, returned count) = the failed tests (room for
+// effective.size()).
+template <class Rows>
+std::size_t labels_from_rows(const Rows& rows, std::size_t fault_count,
+                             std::span<const TestResult> effective, LabelSets& out,
+                             std::size_t* failed) {
+  // The fixed-size kernels zero GOOD themselves (no memset call for two words).
+  if (out.good.size() != fault_count || out.good.word_count() > 2) reset_to(out.good, fault_count);
+  const std::size_t words = out.good.word_count();
+  Bitset::Word* good = out.good.words();
+  std::size_t n = 0;
+  switch (words) {
+    case 1: n = or_passed_rows<1>(rows, effective, words, good, failed); break;
+    case 2: n = or_passed_rows<2>(rows, effective, words, good, failed); break;
+    default: n = or_passed_rows<0>(rows, effective, words, good, failed); break;
+  }
+  derive_any(rows, std::span<const std::size_t>(failed, n), out);
+  return n;
 }
 
 double entropy_bits(std::span<const double> weights) {
@@ -315,6 +444,115 @@ void rank_diagnoses(std::vector<MinimalDiagnosis>& diagnoses) {
   for (auto& d : diagnoses) d.probability = std::exp(d.log_prior_odds - top) / total;
 }
 
+// H(A) of a group from the members' priors (uniform if they sum to ≤ 0), computed exactly as
+// entropy_bits(group_weights(faults, priors)) but without the vector.
+double group_entropy(std::span<const std::size_t> faults, std::span<const double> priors) {
+  if (faults.size() == 1) return 0;  // -(w/w)·log2(w/w) = 0 exactly, whatever the prior
+  double total = 0;
+  for (std::size_t f : faults) total += priors[f];
+  const bool uniform = total <= 0;
+  if (uniform) total = static_cast<double>(faults.size());
+  if (total <= 0) return 0;
+  double h = 0;
+  for (std::size_t f : faults) {
+    const double w = uniform ? 1.0 : priors[f];
+    if (w > 0) h -= (w / total) * std::log2(w / total);
+  }
+  return h;
+}
+
+// The ambiguity groups into groups[0, n) (storage reused; the vector only grows), n returned.
+// A suspect's known row is its row on the failed tests (no passed test covers a suspect), so
+// the signature of a suspect is one bit per failed test.
+std::size_t build_groups(const fml::CompiledModel& model, std::size_t mode, const LabelSets& labels,
+                         std::span<const std::size_t> failed, std::span<const double> priors,
+                         Diagnoser::GroupScratch& s, std::vector<AmbiguityGroup>& groups) {
+  const Bitset& suspect = labels.suspect;
+  s.fault_of.clear();
+  s.words.clear();
+  s.prefix.clear();
+  std::uint32_t running = 0;
+  for (std::size_t w = 0; w < suspect.word_count(); ++w) {
+    Bitset::Word bits = suspect.words()[w];
+    if (!bits) continue;
+    s.words.push_back(static_cast<std::uint32_t>(w));
+    s.prefix.push_back(running);
+    running += static_cast<std::uint32_t>(std::popcount(bits));
+    while (bits) {
+      s.fault_of.push_back(static_cast<std::uint32_t>(
+          w * Bitset::kWordBits + static_cast<std::size_t>(std::countr_zero(bits))));
+      bits &= bits - 1;
+    }
+  }
+  const std::size_t suspects = s.fault_of.size();
+  if (suspects == 0) return 0;
+  const fml::ModeMatrix& matrix = model.matrices[mode];
+  const std::size_t sig_words = std::max<std::size_t>(1, (failed.size() + 63) / 64);
+  s.sig.assign(suspects * sig_words, 0);
+  for (std::size_t k = 0; k < failed.size(); ++k) {
+    const Bitset::Word* cover = matrix.cover[failed[k]].words();
+    const std::uint64_t bit = std::uint64_t{1} << (k % 64);
+    const std::size_t sig_word = k / 64;
+    for (std::size_t i = 0; i < s.words.size(); ++i) {
+      const Bitset::Word sw = suspect.words()[s.words[i]];
+      Bitset::Word hit = cover[s.words[i]] & sw;
+      while (hit) {
+        const Bitset::Word low = hit & (~hit + 1);
+        const std::size_t rank =
+            s.prefix[i] + static_cast<std::size_t>(std::popcount(sw & (low - 1)));
+        s.sig[rank * sig_words + sig_word] |= bit;
+        hit &= hit - 1;
+      }
+    }
+  }
+  // Sort the suspects by (signature, rank); equal signatures form a group, members ascending.
+  s.order.resize(suspects);
+  if (sig_words == 1) {
+    s.keyed.resize(suspects);
+    for (std::size_t r = 0; r < suspects; ++r)
+      s.keyed[r] = {s.sig[r], static_cast<std::uint32_t>(r)};
+    std::sort(s.keyed.begin(), s.keyed.end());
+    for (std::size_t i = 0; i < suspects; ++i) s.order[i] = s.keyed[i].second;
+  } else {
+    std::iota(s.order.begin(), s.order.end(), 0u);
+    std::sort(s.order.begin(), s.order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      for (std::size_t w = 0; w < sig_words; ++w)
+        if (s.sig[a * sig_words + w] != s.sig[b * sig_words + w])
+          return s.sig[a * sig_words + w] < s.sig[b * sig_words + w];
+      return a < b;
+    });
+  }
+  auto same_sig = [&](std::uint32_t a, std::uint32_t b) {
+    for (std::size_t w = 0; w < sig_words; ++w)
+      if (s.sig[a * sig_words + w] != s.sig[b * sig_words + w]) return false;
+    return true;
+  };
+  s.runs.clear();
+  for (std::size_t a = 0; a < suspects;) {
+    std::size_t b = a + 1;
+    while (b < suspects && same_sig(s.order[a], s.order[b])) ++b;
+    s.runs.push_back(
+        {s.fault_of[s.order[a]], static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)});
+    a = b;
+  }
+  std::sort(s.runs.begin(), s.runs.end());  // groups ordered by their first fault
+  if (groups.size() < s.runs.size()) groups.resize(s.runs.size());
+  for (std::size_t g = 0; g < s.runs.size(); ++g) {
+    AmbiguityGroup& group = groups[g];
+    group.faults.clear();
+    for (std::uint32_t i = s.runs[g][1]; i < s.runs[g][2]; ++i)
+      group.faults.push_back(s.fault_of[s.order[i]]);
+    group.entropy_bits = group_entropy(group.faults, priors);
+    if (model.refinements.empty() || group.faults.size() < 2) {
+      group.procedures.clear();
+    } else {
+      const std::vector<double> weights = group_weights(group.faults, priors);
+      group.procedures = rank_procedures(model, mode, group.faults, weights, group.entropy_bits);
+    }
+  }
+  return s.runs.size();
+}
+
 Diagnosis assemble(const fml::CompiledModel& model, std::size_t mode,
                    std::vector<TestResult> effective, const LabelSets& labels,
                    std::vector<ProcedureRef> active, double t_s, const DiagnosisLimits& limits) {
@@ -413,90 +651,55 @@ std::vector<TestResult> effective_results(const fml::CompiledModel& model, std::
   return out;
 }
 
+void compute_labels(const fml::ModeMatrix& matrix, std::size_t fault_count,
+                    std::span<const TestResult> effective, LabelSets& out,
+                    std::vector<std::size_t>& failed) {
+  failed.resize(effective.size());
+  failed.resize(labels_from_rows(CoverRows{&matrix}, fault_count, effective, out, failed.data()));
+}
+
 LabelSets compute_labels(const fml::ModeMatrix& matrix, std::size_t fault_count,
                          std::span<const TestResult> effective) {
   LabelSets labels;
-  labels.good = Bitset(fault_count);
   std::vector<std::size_t> failed;
-  for (std::size_t t = 0; t < effective.size(); ++t) {
-    if (effective[t] == TestResult::pass) labels.good |= matrix.cover[t];
-    if (effective[t] == TestResult::fail) failed.push_back(t);
-  }
-  derive_from_failed(matrix, failed, labels);
+  compute_labels(matrix, fault_count, effective, labels, failed);
   return labels;
 }
 
 std::vector<AmbiguityGroup> ambiguity_groups(const fml::CompiledModel& model, std::size_t mode,
                                              const LabelSets& labels,
                                              std::span<const TestResult> effective) {
-  std::vector<AmbiguityGroup> groups;
-  const Bitset& suspect = labels.suspect;
-  const std::size_t suspects = suspect.count();
-  if (suspects == 0) return groups;
-  const fml::ModeMatrix& matrix = model.matrices[mode];
-  // Only the words that hold a suspect matter; rank(f) = prefix[w] + popcount below f.
-  std::vector<std::size_t> words;
-  std::vector<std::size_t> prefix;
-  std::size_t running = 0;
-  for (std::size_t w = 0; w < suspect.word_count(); ++w)
-    if (suspect.words()[w]) {
-      words.push_back(w);
-      prefix.push_back(running);
-      running += static_cast<std::size_t>(std::popcount(suspect.words()[w]));
-    }
-  std::vector<std::size_t> known;
+  std::vector<std::size_t> failed;
   for (std::size_t t = 0; t < effective.size(); ++t)
-    if (effective[t] != TestResult::unknown) known.push_back(t);
-  const std::size_t sig_words = (known.size() + 63) / 64;
-  std::vector<std::uint64_t> sig(suspects * sig_words, 0);
-  for (std::size_t k = 0; k < known.size(); ++k) {
-    const Bitset::Word* cover = matrix.cover[known[k]].words();
-    for (std::size_t i = 0; i < words.size(); ++i) {
-      const Bitset::Word s = suspect.words()[words[i]];
-      Bitset::Word hit = cover[words[i]] & s;
-      while (hit) {
-        const Bitset::Word low = hit & (~hit + 1);
-        const std::size_t rank = prefix[i] + static_cast<std::size_t>(std::popcount(s & (low - 1)));
-        sig[rank * sig_words + k / 64] |= std::uint64_t{1} << (k % 64);
-        hit &= hit - 1;
-      }
-    }
-  }
-  std::vector<std::size_t> fault_of;
-  fault_of.reserve(suspects);
-  suspect.for_each([&](std::size_t f) { fault_of.push_back(f); });
-  std::vector<std::size_t> order(suspects);
-  std::iota(order.begin(), order.end(), 0);
-  auto sig_less = [&](std::size_t a, std::size_t b) {
-    for (std::size_t w = 0; w < sig_words; ++w)
-      if (sig[a * sig_words + w] != sig[b * sig_words + w])
-        return sig[a * sig_words + w] < sig[b * sig_words + w];
-    return a < b;
-  };
-  auto sig_equal = [&](std::size_t a, std::size_t b) {
-    for (std::size_t w = 0; w < sig_words; ++w)
-      if (sig[a * sig_words + w] != sig[b * sig_words + w]) return false;
-    return true;
-  };
-  std::sort(order.begin(), order.end(), sig_less);
-  for (std::size_t a = 0; a < order.size();) {
-    std::size_t b = a;
-    AmbiguityGroup g;
-    while (b < order.size() && sig_equal(order[a], order[b]))
-      g.faults.push_back(fault_of[order[b++]]);
-    groups.push_back(std::move(g));
-    a = b;
-  }
-  std::sort(groups.begin(), groups.end(), [](const AmbiguityGroup& x, const AmbiguityGroup& y) {
-    return x.faults.front() < y.faults.front();
-  });
-  const std::vector<double> priors = fault_priors(model);
-  for (AmbiguityGroup& g : groups) {
-    const std::vector<double> weights = group_weights(g.faults, priors);
-    g.entropy_bits = entropy_bits(weights);
-    g.procedures = rank_procedures(model, mode, g.faults, weights, g.entropy_bits);
-  }
+    if (effective[t] == TestResult::fail) failed.push_back(t);
+  Diagnoser::GroupScratch scratch;
+  std::vector<AmbiguityGroup> groups;
+  const std::size_t n =
+      build_groups(model, mode, labels, failed, fault_priors(model), scratch, groups);
+  groups.resize(n);
   return groups;
+}
+
+Diagnoser::Diagnoser(const fml::CompiledModel& model)
+    : model_(&model), priors_(fault_priors(model)) {}
+
+void Diagnoser::run(std::size_t mode, std::span<const TestResult> effective) {
+  assert(mode < model_->matrices.size());
+  const fml::ModeMatrix& matrix = model_->matrices[mode];
+  assert(effective.size() == matrix.cover.size());
+  const std::size_t faults = model_->faults.size();
+  const std::size_t words = (faults + Bitset::kWordBits - 1) / Bitset::kWordBits;
+  if (rows_mode_ != mode) {  // a mode switch changes the matrix: copy it into one flat array
+    rows_.assign(matrix.cover.size() * words, 0);
+    for (std::size_t t = 0; t < matrix.cover.size(); ++t)
+      std::copy_n(matrix.cover[t].words(), words, rows_.data() + t * words);
+    rows_mode_ = mode;
+    failed_.assign(matrix.cover.size(), 0);
+    labels_.inconsistent_tests.reserve(matrix.cover.size());
+  }
+  failed_count_ =
+      labels_from_rows(FlatRows{rows_.data(), words}, faults, effective, labels_, failed_.data());
+  group_count_ = build_groups(*model_, mode, labels_, failed_tests(), priors_, scratch_, groups_);
 }
 
 DiagnosesResult minimal_hitting_sets(std::span<const Bitset> conflicts,
@@ -677,7 +880,9 @@ void Reasoner::apply(std::size_t test, TestResult now) {
   effective_[test] = now;
 }
 
-void Reasoner::recompute_failed() { derive_from_failed(model_->matrices[mode_], failed_, labels_); }
+void Reasoner::recompute_failed() {
+  derive_any(CoverRows{&model_->matrices[mode_]}, failed_, labels_);
+}
 
 void Reasoner::recompute_all() {
   const std::size_t faults = model_->faults.size();

@@ -12,7 +12,9 @@
 //   ambiguity groups: O(T·w_s + S·log S) with w_s the words that hold a suspect, S suspects;
 //   minimal diagnoses: bounded by DiagnosisLimits::node_budget.
 // No I/O, no clock, no exceptions: time arrives as a parameter.
+#include <array>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -52,11 +54,59 @@ std::vector<TestResult> effective_results(const fml::CompiledModel& model, std::
 LabelSets compute_labels(const fml::ModeMatrix& matrix, std::size_t fault_count,
                          std::span<const TestResult> effective);
 
+// The same into `out`, reusing its storage: no allocation once `out` has been filled for a
+// model of the same size and its list of inconsistent tests has the capacity. `failed` is
+// scratch; on return it holds the failed tests, ascending.
+void compute_labels(const fml::ModeMatrix& matrix, std::size_t fault_count,
+                    std::span<const TestResult> effective, LabelSets& out,
+                    std::vector<std::size_t>& failed);
+
 // The SUSPECT faults partitioned by their row restricted to the tests with a known result,
-// each group with the procedures that split it, ranked.
+// each group with the procedures that split it, ranked. (A suspect is covered by no passed
+// test — it would be GOOD — so the known row is its row on the failed tests plus zeros: only
+// the failed tests are read.)
 std::vector<AmbiguityGroup> ambiguity_groups(const fml::CompiledModel& model, std::size_t mode,
                                              const LabelSets& labels,
                                              std::span<const TestResult> effective);
+
+// Labels, single-fault candidates, inconsistent tests and ambiguity groups from effective
+// results — what compute_labels + ambiguity_groups give, element for element — with every
+// buffer kept between calls: once warm, run() allocates nothing unless the number or sizes of
+// the groups grow, or the model has refinement procedures to rank (each RankedProcedure holds
+// vectors). The priors are read from the model once. For the on-board loop and the benchmark.
+class Diagnoser {
+ public:
+  explicit Diagnoser(const fml::CompiledModel& model);
+  // Precondition: mode < model.matrices.size(), effective.size() == model.tests.size().
+  void run(std::size_t mode, std::span<const TestResult> effective);
+  const LabelSets& labels() const { return labels_; }
+  std::span<const AmbiguityGroup> groups() const { return {groups_.data(), group_count_}; }
+  std::span<const std::size_t> failed_tests() const {  // ascending
+    return {failed_.data(), failed_count_};
+  }
+
+  // Scratch of the group partition (public so that the free function can share the code).
+  struct GroupScratch {
+    std::vector<std::uint32_t> fault_of;       // suspect rank → fault
+    std::vector<std::uint32_t> words, prefix;  // words holding a suspect, suspects before them
+    std::vector<std::uint64_t> sig;            // per suspect: its row on the failed tests
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;  // (one-word sig, rank)
+    std::vector<std::uint32_t> order;                            // ranks sorted by sig
+    std::vector<std::array<std::uint32_t, 3>> runs;  // (first fault, begin, end) in order
+  };
+
+ private:
+  const fml::CompiledModel* model_;
+  std::vector<double> priors_;
+  std::size_t rows_mode_ = static_cast<std::size_t>(-1);  // the mode rows_ holds
+  std::vector<core::Bitset::Word> rows_;  // its D-matrix, row t at t·⌈F/64⌉ (contiguous)
+  LabelSets labels_;
+  std::vector<std::size_t> failed_;  // room for every test; the first failed_count_ are valid
+  std::size_t failed_count_ = 0;
+  GroupScratch scratch_;
+  std::vector<AmbiguityGroup> groups_;  // the first group_count_ are valid
+  std::size_t group_count_ = 0;
+};
 
 struct DiagnosesResult {
   std::vector<MinimalDiagnosis> diagnoses;  // best first

@@ -1,9 +1,11 @@
 #include "haven/diagnosis/reasoner.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <random>
 #include <set>
 
 #include <gmock/gmock.h>
@@ -406,6 +408,56 @@ RC_GTEST_PROP(ReasonerProperty, LabelsEqualTheNaiveClosedFormRule, ()) {
   const Case c = *gen_case(10, 10);
   const Diagnosis d = diagnose(model_of(c), input_of(c.results));
   RC_ASSERT(labels_of(d) == naive_labels(c));
+}
+
+// Wide and tall matrices: 1, 2 and more words per row (the fixed-size and the generic label
+// kernels) and more than 64 tests (several result-mask chunks, SIMD body and scalar tail).
+RC_GTEST_PROP(ReasonerProperty, LabelsEqualTheNaiveRuleOnLargeMatrices, ()) {
+  const Case c = *gen_case(130, 70);  // up to 3 words per row, up to 70 tests
+  const LabelSets l = compute_labels(model_of(c).matrices[0], c.rows.size(), c.results);
+  const std::vector<Label> want = naive_labels(c);
+  for (std::size_t f = 0; f < c.rows.size(); ++f) {
+    const Label got = l.bad.test(f)       ? Label::bad
+                      : l.suspect.test(f) ? Label::suspect
+                      : l.good.test(f)    ? Label::good
+                                          : Label::unknown;
+    RC_ASSERT(got == want[f]);
+    RC_ASSERT(l.unknown.test(f) == (want[f] == Label::unknown));
+  }
+  RC_ASSERT(l.unknown.count() ==
+            static_cast<std::size_t>(std::count(want.begin(), want.end(), Label::unknown)));
+}
+
+// The Diagnoser (buffers reused between calls, flat matrix copy) gives exactly the value API's
+// labels and groups, call after call with changing results and a mode switch.
+RC_GTEST_PROP(ReasonerProperty, DiagnoserEqualsTheValueFunctionsAcrossCalls, ()) {
+  const Case c = *gen_case(130, 70);
+  // The second mode's matrix and the results of each call from one generated seed (thousands
+  // of cells: drawing each from RapidCheck would dominate the run under ASan).
+  std::mt19937 rng(*rc::gen::arbitrary<std::uint32_t>());
+  auto model = model_from_rows(c.rows, 2);
+  for (auto& cover : model.matrices[1].cover)
+    for (std::size_t f = 0; f < c.rows.size(); ++f) cover.set(f, rng() % 4 == 0);
+  for (std::size_t f = 0; f < model.faults.size(); ++f) model.faults[f].prior = c.priors[f];
+  Diagnoser d(model);
+  const int calls = *rc::gen::inRange(1, 5);
+  for (int k = 0; k < calls; ++k) {
+    const std::size_t mode = rng() % 2;
+    std::vector<TestResult> effective;
+    for (std::size_t t = 0; t < c.results.size(); ++t)
+      effective.push_back(k == 0 ? c.results[t]
+                                 : std::array{TestResult::pass, TestResult::fail, TestResult::fail,
+                                              TestResult::unknown}[rng() % 4]);
+    d.run(mode, effective);
+    const LabelSets want = compute_labels(model.matrices[mode], c.rows.size(), effective);
+    RC_ASSERT(d.labels() == want);
+    const auto groups = ambiguity_groups(model, mode, want, effective);
+    RC_ASSERT(std::vector<AmbiguityGroup>(d.groups().begin(), d.groups().end()) == groups);
+    std::vector<std::size_t> failed;
+    for (std::size_t t = 0; t < effective.size(); ++t)
+      if (effective[t] == TestResult::fail) failed.push_back(t);
+    RC_ASSERT(std::vector<std::size_t>(d.failed_tests().begin(), d.failed_tests().end()) == failed);
+  }
 }
 
 RC_GTEST_PROP(ReasonerProperty, CandidatesAndMinimalDiagnosesEqualBruteForce, ()) {
