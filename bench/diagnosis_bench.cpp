@@ -190,4 +190,37 @@ void BM_MinimalDiagnoses(benchmark::State& state) {
 }
 BENCHMARK(BM_MinimalDiagnoses)->Apply(args);
 
+// Minimal hitting sets of `parts` independent 4-cycles ({a,b},{b,c},{c,d},{d,a} over four
+// faults of their own; each needs two faults, two ways): 2^parts minimal diagnoses of
+// 2·parts faults, cap = 2·parts. Split into connected parts (1) or searched as one (0).
+void BM_HittingSetsByParts(benchmark::State& state) {
+  const auto parts = static_cast<std::size_t>(state.range(0));
+  const bool split = state.range(1) != 0;
+  const std::size_t faults = 4 * parts;
+  std::vector<haven::core::Bitset> conflicts;
+  for (std::size_t p = 0; p < parts; ++p)
+    for (std::size_t i = 0; i < 4; ++i) {
+      haven::core::Bitset c(faults);
+      c.set(4 * p + i);
+      c.set(4 * p + (i + 1) % 4);
+      conflicts.push_back(c);
+    }
+  const std::vector<double> priors(faults, 0.01);
+  haven::diagnosis::DiagnosisLimits limits;
+  limits.max_cardinality = 2 * parts;
+  limits.max_diagnoses = 1000;
+  haven::diagnosis::DiagnosesResult last;
+  for (auto _ : state) {
+    last = haven::diagnosis::minimal_hitting_sets(conflicts, priors, limits, split);
+    benchmark::DoNotOptimize(last.diagnoses.data());
+  }
+  state.counters["diagnoses"] = static_cast<double>(last.diagnoses.size());
+  state.counters["nodes"] = static_cast<double>(last.nodes);
+  state.counters["complete"] = last.status == haven::diagnosis::EnumerationStatus::complete ? 1 : 0;
+}
+BENCHMARK(BM_HittingSetsByParts)
+    ->ArgsProduct({{2, 4, 6}, {0, 1}})
+    ->ArgNames({"parts", "split"})
+    ->Unit(benchmark::kMicrosecond);
+
 }  // namespace

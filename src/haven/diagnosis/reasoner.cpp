@@ -321,6 +321,8 @@ class HittingSetSearch {
     return visit();
   }
   std::size_t nodes() const { return nodes_; }
+  // A new node budget, counted from the nodes spent so far.
+  void set_budget(std::size_t more) { budget_ = nodes_ + more; }
   const std::vector<std::vector<std::size_t>>& found() const { return found_; }
   // Pairwise-disjoint conflicts, greedily: a lower bound on any hitting set's size.
   std::size_t disjoint_lower_bound(const std::vector<std::size_t>& unhit) const {
@@ -429,6 +431,100 @@ class HittingSetSearch {
   std::vector<std::size_t> current_;
   std::vector<std::vector<std::size_t>> found_;
 };
+
+// The conflicts split into connected parts: two conflicts are connected when they share an
+// element. Parts in the order of their first conflict, conflicts in their given order.
+std::vector<std::vector<Bitset>> connected_parts(std::vector<Bitset>& conflicts,
+                                                 std::size_t elements) {
+  std::vector<std::size_t> parent(conflicts.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](std::size_t c) {
+    while (parent[c] != c) c = parent[c] = parent[parent[c]];
+    return c;
+  };
+  std::vector<std::size_t> owner(elements, Bitset::npos);  // first conflict holding e
+  for (std::size_t c = 0; c < conflicts.size(); ++c)
+    conflicts[c].for_each([&](std::size_t e) {
+      if (owner[e] == Bitset::npos) {
+        owner[e] = c;
+        return;
+      }
+      const std::size_t a = root(c), b = root(owner[e]);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    });
+  std::vector<std::vector<Bitset>> parts;
+  std::vector<std::size_t> part_of(conflicts.size(), Bitset::npos);
+  for (std::size_t c = 0; c < conflicts.size(); ++c) {
+    const std::size_t r = root(c);
+    if (part_of[r] == Bitset::npos) {
+      part_of[r] = parts.size();
+      parts.emplace_back();
+    }
+    parts[part_of[r]].push_back(std::move(conflicts[c]));
+  }
+  return parts;
+}
+
+// Independent parts share no element, so the minimal hitting sets of all of them are exactly
+// the unions of one minimal hitting set per part. Each part is searched on its own (with the
+// room the others' lower bounds leave it), then the unions are listed by total cardinality,
+// smallest first, as the single search would list them. A part cut by the budget or the count
+// cap marks the result cut.
+std::vector<std::vector<std::size_t>> hitting_sets_by_parts(std::vector<std::vector<Bitset>> parts,
+                                                            std::size_t elements, std::size_t room,
+                                                            const DiagnosisLimits& limits,
+                                                            DiagnosesResult& result) {
+  std::vector<HittingSetSearch> searches;
+  std::vector<std::size_t> bound;
+  std::size_t bound_sum = 0;
+  for (auto& part : parts) {
+    searches.emplace_back(std::move(part), elements, limits.node_budget, limits.max_diagnoses + 1);
+    bound.push_back(searches.back().disjoint_lower_bound(searches.back().all_conflicts()));
+    bound_sum += bound.back();
+  }
+  if (bound_sum > room) return {};  // proven: nothing within the cap
+  std::size_t used = 0;
+  std::vector<std::vector<std::vector<std::size_t>>> sets(searches.size());
+  for (std::size_t i = 0; i < searches.size(); ++i) {
+    HittingSetSearch& search = searches[i];
+    search.set_budget(limits.node_budget > used ? limits.node_budget - used : 0);
+    const std::size_t own_room = room - (bound_sum - bound[i]);
+    for (std::size_t level = 1; level <= own_room; ++level)
+      if (!search.run_level(level)) {
+        result.status = EnumerationStatus::budget_exhausted;
+        break;
+      }
+    used += search.nodes();
+    sets[i] = search.found();  // by cardinality, smallest first
+    if (sets[i].empty() && result.status == EnumerationStatus::complete) {
+      result.nodes = used;
+      return {};  // this part needs more than its room: no diagnosis within the cap
+    }
+  }
+  result.nodes = used;
+  std::vector<std::vector<std::size_t>> found;
+  std::vector<std::size_t> chosen;
+  // Every choice of one set per part whose sizes add up to exactly `total`.
+  auto combine = [&](auto& self, std::size_t part, std::size_t left) -> bool {
+    if (part == sets.size()) {
+      if (left != 0) return true;
+      found.push_back(chosen);
+      std::sort(found.back().begin(), found.back().end());
+      return found.size() <= limits.max_diagnoses;
+    }
+    for (const auto& set : sets[part]) {
+      if (set.size() > left) break;  // sorted by size
+      chosen.insert(chosen.end(), set.begin(), set.end());
+      const bool go_on = self(self, part + 1, left - set.size());
+      chosen.resize(chosen.size() - set.size());
+      if (!go_on) return false;
+    }
+    return true;
+  };
+  for (std::size_t total = 1; total <= room; ++total)
+    if (!combine(combine, 0, total)) break;
+  return found;
+}
 
 void rank_diagnoses(std::vector<MinimalDiagnosis>& diagnoses) {
   std::sort(diagnoses.begin(), diagnoses.end(),
@@ -703,8 +799,8 @@ void Diagnoser::run(std::size_t mode, std::span<const TestResult> effective) {
 }
 
 DiagnosesResult minimal_hitting_sets(std::span<const Bitset> conflicts,
-                                     std::span<const double> priors,
-                                     const DiagnosisLimits& limits) {
+                                     std::span<const double> priors, const DiagnosisLimits& limits,
+                                     bool split_components) {
   DiagnosesResult result;
   // Compress to the support (the faults some conflict holds): the search then works on a few
   // words whatever the model's size.
@@ -756,16 +852,24 @@ DiagnosesResult minimal_hitting_sets(std::span<const Bitset> conflicts,
       found.emplace_back();
     } else {
       const std::size_t room = limits.max_cardinality - forced_count;
-      HittingSetSearch search(std::move(rest), n, limits.node_budget, limits.max_diagnoses + 1);
-      bool finished = search.disjoint_lower_bound(search.all_conflicts()) > room;
-      for (std::size_t level = 1; !finished && level <= room; ++level) {
-        if (!search.run_level(level)) {
-          result.status = EnumerationStatus::budget_exhausted;
-          break;
+      std::vector<std::vector<Bitset>> parts;
+      if (split_components) parts = connected_parts(rest, n);
+      if (parts.size() <= 1) {
+        // connected_parts moved the conflicts into its one part (same order)
+        if (parts.size() == 1) rest = std::move(parts.front());
+        HittingSetSearch search(std::move(rest), n, limits.node_budget, limits.max_diagnoses + 1);
+        bool finished = search.disjoint_lower_bound(search.all_conflicts()) > room;
+        for (std::size_t level = 1; !finished && level <= room; ++level) {
+          if (!search.run_level(level)) {
+            result.status = EnumerationStatus::budget_exhausted;
+            break;
+          }
         }
+        result.nodes = search.nodes();
+        found = search.found();
+      } else {
+        found = hitting_sets_by_parts(std::move(parts), n, room, limits, result);
       }
-      result.nodes = search.nodes();
-      found = search.found();
     }
   }
   if (found.size() > limits.max_diagnoses) {

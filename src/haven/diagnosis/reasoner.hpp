@@ -121,8 +121,13 @@ DiagnosesResult minimal_diagnoses(const fml::ModeMatrix& matrix, const LabelSets
                                   std::span<const TestResult> effective,
                                   std::span<const double> priors, const DiagnosisLimits& limits);
 // The conflicts given directly (each a bitset over the same faults); empty ones are ignored.
+// After dropping supersets and taking the forced singletons, the conflicts are split into
+// connected parts (conflicts that share no fault, transitively, are independent: a minimal
+// diagnosis is one minimal hitting set per part) and each part is searched on its own;
+// `split_components = false` searches them as one (the reference the split is tested against).
 DiagnosesResult minimal_hitting_sets(std::span<const core::Bitset> conflicts,
-                                     std::span<const double> priors, const DiagnosisLimits& limits);
+                                     std::span<const double> priors, const DiagnosisLimits& limits,
+                                     bool split_components = true);
 
 // Per fault: its prior, or kDefaultPrior, clamped into (0, 1).
 std::vector<double> fault_priors(const fml::CompiledModel& model);

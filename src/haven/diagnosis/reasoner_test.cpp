@@ -494,6 +494,55 @@ RC_GTEST_PROP(ReasonerProperty, CutEnumerationListsOnlyTrueMinimalDiagnoses, ())
   if (d.diagnoses_status == EnumerationStatus::complete) RC_ASSERT(diagnosis_sets(d) == b.minimal);
 }
 
+// Conflicts in independent parts (disjoint fault ranges, shuffled together): splitting into
+// connected parts lists exactly the diagnoses of the single search, ranked the same, whenever
+// both are complete; under tight limits it lists only true minimal diagnoses.
+RC_GTEST_PROP(ReasonerProperty, SplitIntoConnectedPartsEqualsTheSingleSearch, ()) {
+  const std::size_t parts = *rc::gen::inRange<std::size_t>(1, 5);
+  const std::size_t width = *rc::gen::inRange<std::size_t>(1, 6);  // faults per part
+  const std::size_t faults = parts * width + 2;                    // two faults in no conflict
+  std::vector<core::Bitset> conflicts;
+  for (std::size_t p = 0; p < parts; ++p) {
+    const int count = *rc::gen::inRange(1, 5);
+    for (int c = 0; c < count; ++c) {
+      core::Bitset conflict(faults);
+      for (std::size_t f = 0; f < width; ++f)
+        if (*rc::gen::inRange(0, 2)) conflict.set(p * width + f);
+      conflicts.push_back(conflict);
+    }
+  }
+  std::mt19937 rng(*rc::gen::arbitrary<std::uint32_t>());
+  std::shuffle(conflicts.begin(), conflicts.end(), rng);
+  std::vector<double> priors;
+  for (std::size_t f = 0; f < faults; ++f) priors.push_back(*rc::gen::inRange(1, 500) / 1000.0);
+  DiagnosisLimits wide;
+  wide.max_cardinality = *rc::gen::inRange<std::size_t>(1, 8);
+  wide.max_diagnoses = 100'000;
+  wide.node_budget = 10'000'000;
+  const DiagnosesResult split = minimal_hitting_sets(conflicts, priors, wide, true);
+  const DiagnosesResult single = minimal_hitting_sets(conflicts, priors, wide, false);
+  RC_ASSERT(single.status == EnumerationStatus::complete);
+  RC_ASSERT(split.status == EnumerationStatus::complete);
+  RC_ASSERT(split.diagnoses == single.diagnoses);
+
+  DiagnosisLimits tight;
+  tight.max_cardinality = wide.max_cardinality;
+  tight.max_diagnoses = *rc::gen::inRange<std::size_t>(1, 6);
+  tight.node_budget = *rc::gen::inRange<std::size_t>(0, 40);
+  const DiagnosesResult cut = minimal_hitting_sets(conflicts, priors, tight, true);
+  RC_ASSERT(cut.diagnoses.size() <= tight.max_diagnoses);
+  for (const auto& d : cut.diagnoses) {
+    bool listed = false;
+    for (const auto& w : single.diagnoses) listed = listed || w.faults == d.faults;
+    RC_ASSERT(listed);
+  }
+  if (cut.status == EnumerationStatus::complete) {
+    RC_ASSERT(cut.diagnoses.size() == single.diagnoses.size());
+    for (std::size_t i = 0; i < cut.diagnoses.size(); ++i)
+      RC_ASSERT(cut.diagnoses[i].faults == single.diagnoses[i].faults);
+  }
+}
+
 RC_GTEST_PROP(ReasonerProperty, GroupsPartitionSuspectsByTheirKnownRow, ()) {
   const Case c = *gen_case(10, 10);
   const Diagnosis d = diagnose(model_of(c), input_of(c.results));
