@@ -566,17 +566,16 @@ std::size_t build_groups(const fml::CompiledModel& model, std::size_t mode, cons
   const Bitset& suspect = labels.suspect;
   s.fault_of.clear();
   s.words.clear();
-  s.prefix.clear();
-  std::uint32_t running = 0;
+  if (s.rank_of.size() < suspect.size()) s.rank_of.resize(suspect.size());
   for (std::size_t w = 0; w < suspect.word_count(); ++w) {
     Bitset::Word bits = suspect.words()[w];
     if (!bits) continue;
     s.words.push_back(static_cast<std::uint32_t>(w));
-    s.prefix.push_back(running);
-    running += static_cast<std::uint32_t>(std::popcount(bits));
     while (bits) {
-      s.fault_of.push_back(static_cast<std::uint32_t>(
-          w * Bitset::kWordBits + static_cast<std::size_t>(std::countr_zero(bits))));
+      const auto f = static_cast<std::uint32_t>(w * Bitset::kWordBits +
+                                                static_cast<std::size_t>(std::countr_zero(bits)));
+      s.rank_of[f] = static_cast<std::uint32_t>(s.fault_of.size());
+      s.fault_of.push_back(f);
       bits &= bits - 1;
     }
   }
@@ -589,13 +588,11 @@ std::size_t build_groups(const fml::CompiledModel& model, std::size_t mode, cons
     const Bitset::Word* cover = matrix.cover[failed[k]].words();
     const std::uint64_t bit = std::uint64_t{1} << (k % 64);
     const std::size_t sig_word = k / 64;
-    for (std::size_t i = 0; i < s.words.size(); ++i) {
-      const Bitset::Word sw = suspect.words()[s.words[i]];
-      Bitset::Word hit = cover[s.words[i]] & sw;
+    for (const std::uint32_t w : s.words) {
+      Bitset::Word hit = cover[w] & suspect.words()[w];
       while (hit) {
-        const Bitset::Word low = hit & (~hit + 1);
         const std::size_t rank =
-            s.prefix[i] + static_cast<std::size_t>(std::popcount(sw & (low - 1)));
+            s.rank_of[w * Bitset::kWordBits + static_cast<std::size_t>(std::countr_zero(hit))];
         s.sig[rank * sig_words + sig_word] |= bit;
         hit &= hit - 1;
       }

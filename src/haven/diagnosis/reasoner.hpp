@@ -87,9 +87,10 @@ class Diagnoser {
 
   // Scratch of the group partition (public so that the free function can share the code).
   struct GroupScratch {
-    std::vector<std::uint32_t> fault_of;       // suspect rank → fault
-    std::vector<std::uint32_t> words, prefix;  // words holding a suspect, suspects before them
-    std::vector<std::uint64_t> sig;            // per suspect: its row on the failed tests
+    std::vector<std::uint32_t> fault_of;  // suspect rank → fault
+    std::vector<std::uint32_t> words;     // the words of the suspect set that hold a suspect
+    std::vector<std::uint32_t> rank_of;   // fault → its rank among the suspects (suspects only)
+    std::vector<std::uint64_t> sig;       // per suspect: its row on the failed tests
     std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;  // (one-word sig, rank)
     std::vector<std::uint32_t> order;                            // ranks sorted by sig
     std::vector<std::array<std::uint32_t, 3>> runs;  // (first fault, begin, end) in order
