@@ -298,6 +298,28 @@ rc::Gen<Case> gen_case(int max_faults, int max_tests) {
   });
 }
 
+// Like gen_case, but the cells, priors and results come from one generated seed: thousands of
+// cells drawn one by one from RapidCheck would dominate the run under ASan.
+rc::Gen<Case> gen_large_case(int max_faults, int max_tests) {
+  return rc::gen::exec([=] {
+    const int nf = *rc::gen::inRange(1, max_faults + 1);
+    const int nt = *rc::gen::inRange(1, max_tests + 1);
+    const int density_pct = *rc::gen::inRange(1, 70);
+    std::mt19937 rng(*rc::gen::arbitrary<std::uint32_t>());
+    Case c;
+    for (int f = 0; f < nf; ++f) {
+      std::string row;
+      for (int t = 0; t < nt; ++t) row += static_cast<int>(rng() % 100) < density_pct ? '1' : '0';
+      c.rows.push_back(row);
+      c.priors.push_back(static_cast<double>(1 + rng() % 499) / 1000.0);
+    }
+    for (int t = 0; t < nt; ++t)
+      c.results.push_back(std::array{TestResult::pass, TestResult::fail, TestResult::fail,
+                                     TestResult::unknown}[rng() % 4]);
+    return c;
+  });
+}
+
 fml::CompiledModel model_of(const Case& c) {
   auto m = model_from_rows(c.rows);
   for (std::size_t f = 0; f < m.faults.size(); ++f) m.faults[f].prior = c.priors[f];
@@ -413,7 +435,7 @@ RC_GTEST_PROP(ReasonerProperty, LabelsEqualTheNaiveClosedFormRule, ()) {
 // Wide and tall matrices: 1, 2 and more words per row (the fixed-size and the generic label
 // kernels) and more than 64 tests (several result-mask chunks, SIMD body and scalar tail).
 RC_GTEST_PROP(ReasonerProperty, LabelsEqualTheNaiveRuleOnLargeMatrices, ()) {
-  const Case c = *gen_case(130, 70);  // up to 3 words per row, up to 70 tests
+  const Case c = *gen_large_case(200, 140);  // up to 4 words per row, 3 mask chunks
   const LabelSets l = compute_labels(model_of(c).matrices[0], c.rows.size(), c.results);
   const std::vector<Label> want = naive_labels(c);
   for (std::size_t f = 0; f < c.rows.size(); ++f) {
@@ -431,7 +453,7 @@ RC_GTEST_PROP(ReasonerProperty, LabelsEqualTheNaiveRuleOnLargeMatrices, ()) {
 // The Diagnoser (buffers reused between calls, flat matrix copy) gives exactly the value API's
 // labels and groups, call after call with changing results and a mode switch.
 RC_GTEST_PROP(ReasonerProperty, DiagnoserEqualsTheValueFunctionsAcrossCalls, ()) {
-  const Case c = *gen_case(130, 70);
+  const Case c = *gen_large_case(200, 140);
   // The second mode's matrix and the results of each call from one generated seed (thousands
   // of cells: drawing each from RapidCheck would dominate the run under ASan).
   std::mt19937 rng(*rc::gen::arbitrary<std::uint32_t>());
