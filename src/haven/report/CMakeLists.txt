@@ -1,1 +1,1 @@
-haven_add_module(report DEPENDS core LIBS fmt::fmt)
+haven_add_module(report DEPENDS core fml world planning LIBS fmt::fmt)

@@ -73,11 +73,13 @@ void SvgFigure::label(Point2 at, std::string_view text, double size_px, std::str
   s.fill = std::string(color);
   elements_.push_back({Element::Kind::label, {at}, s, size_px, std::string(text)});
 }
-void SvgFigure::vertical_marker(double x, std::string_view text, std::string_view color) {
+void SvgFigure::vertical_marker(double x, std::string_view text, std::string_view color,
+                                int label_row) {
   Style s;
   s.stroke = std::string(color);
   s.dash = "5 3";
-  elements_.push_back({Element::Kind::vline, {{x, 0}}, s, 0, std::string(text)});
+  elements_.push_back(
+      {Element::Kind::vline, {{x, 0}}, s, static_cast<double>(label_row), std::string(text)});
 }
 void SvgFigure::axes(std::string_view x_label, std::string_view y_label) {
   draw_axes_ = true;
@@ -110,12 +112,18 @@ std::pair<double, double> SvgFigure::to_px(Point2 p, const Bounds& b) const {
   return {ox + (p.x - b.min_x) * sx, height_px_ - oy - (p.y - b.min_y) * sy};
 }
 
-std::string SvgFigure::render() const {
+std::string SvgFigure::render() const { return render_with(""); }
+
+std::string SvgFigure::render_standalone() const {
+  return render_with(R"( xmlns="http://www.w3.org/2000/svg")");
+}
+
+std::string SvgFigure::render_with(std::string_view namespace_attribute) const {
   const Bounds b = effective_bounds();
   std::string out = fmt::format(
-      R"(<svg xmlns="http://www.w3.org/2000/svg" width="{:.0f}" height="{:.0f}" viewBox="0 0 {:.0f} {:.0f}" font-family="sans-serif">)"
+      R"(<svg{} width="{:.0f}" height="{:.0f}" viewBox="0 0 {:.0f} {:.0f}" font-family="sans-serif">)"
       "\n",
-      width_px_, height_px_, width_px_, height_px_);
+      namespace_attribute, width_px_, height_px_, width_px_, height_px_);
   out += fmt::format(R"(<rect x="0" y="0" width="{:.0f}" height="{:.0f}" fill="#fafafa"/>)"
                      "\n",
                      width_px_, height_px_);
@@ -197,7 +205,7 @@ std::string SvgFigure::render() const {
                            x, y_bottom, x, y_top, style_attributes(e.style));
         out += fmt::format(R"(<text x="{:.2f}" y="{:.2f}" font-size="10" fill="{}">{}</text>)"
                            "\n",
-                           x + 3, y_top + 10, escape(e.style.stroke), escape(e.text));
+                           x + 3, y_top + 10 + 11 * e.size, escape(e.style.stroke), escape(e.text));
         break;
       }
     }

@@ -41,8 +41,9 @@ class SvgFigure {
   void circle(Point2 centre, double radius_px, const Style& style);
   void label(Point2 at, std::string_view text, double size_px = 11,
              std::string_view color = "#222");
-  // A vertical line across the whole plot at x (a chart's event time), with a label on top.
-  void vertical_marker(double x, std::string_view text, std::string_view color);
+  // A vertical line across the whole plot at x (a chart's event time), with a label on top;
+  // `label_row` moves the label down by that many lines so that close marks stay readable.
+  void vertical_marker(double x, std::string_view text, std::string_view color, int label_row = 0);
 
   // Axes with ticks and labels (charts), a scale bar (maps).
   void axes(std::string_view x_label, std::string_view y_label);
@@ -54,7 +55,10 @@ class SvgFigure {
     fixed_bounds_ = true;
   }
 
+  // For inline use in HTML (no namespace attribute, so the page names no URL at all);
+  // `render_standalone` adds the SVG namespace for a file of its own.
   std::string render() const;
+  std::string render_standalone() const;
 
  private:
   struct Element {
@@ -66,6 +70,7 @@ class SvgFigure {
   };
   std::pair<double, double> to_px(Point2 p, const Bounds& b) const;
   Bounds effective_bounds() const;
+  std::string render_with(std::string_view namespace_attribute) const;
 
   double width_px_, height_px_;
   bool equal_aspect_;
