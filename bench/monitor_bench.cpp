@@ -3,6 +3,8 @@
 // with intervals up to 1,000 steps, over a 1,000,000-step trace; and the engine memory per
 // formula (docs/performance/monitor.md). Deterministic: fixed seeds.
 #include <cstdint>
+#include <cstdlib>
+#include <new>
 #include <random>
 #include <string>
 #include <vector>
@@ -11,6 +13,21 @@
 
 #include "haven/monitor/monitor.hpp"
 #include "haven/monitor/parse.hpp"
+
+// Every allocation of the program is counted, so that the benchmark can report allocations per
+// step (the engine promises none once warm).
+namespace {
+long g_allocations = 0;
+}  // namespace
+// Not inlined: g++ 12 would otherwise see free() applied to what `operator new` returned
+// (-Wmismatched-new-delete), although both are these malloc-based replacements.
+[[gnu::noinline]] void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n != 0 ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -47,10 +64,18 @@ std::string formula(std::mt19937& rng, int depth) {
   return "(" + formula(rng, depth - 1) + ") " + op + " (" + formula(rng, other) + ")";
 }
 
-Monitor make_monitor(int formulas, int depth) {
+// With `bind`, every formula is also bound to a test (`TESTS t.f<i>: f<i>;`), so that each step
+// also produces test records.
+Monitor make_monitor(int formulas, int depth, bool bind = false) {
   std::mt19937 rng(20261213u + static_cast<unsigned>(formulas * 10 + depth));
   std::string text = "INPUT p0, p1, p2, p3: bool;\nFTSPEC\n";
-  for (int f = 0; f < formulas; ++f) text += "  " + formula(rng, depth) + ";\n";
+  for (int f = 0; f < formulas; ++f)
+    text += "  f" + std::to_string(f) + ": " + formula(rng, depth) + ";\n";
+  if (bind) {
+    text += "TESTS\n";
+    for (int f = 0; f < formulas; ++f)
+      text += "  t.f" + std::to_string(f) + ": f" + std::to_string(f) + ";\n";
+  }
   auto spec = haven::monitor::parse_spec(text, "bench.c2po");
   if (!spec) std::abort();
   auto mon = Monitor::create(*spec);
@@ -69,15 +94,17 @@ struct Bits {
   }
 };
 
-void run_steps(benchmark::State& state, bool one_million) {
+void run_steps(benchmark::State& state, bool one_million, bool bind = false) {
   const int formulas = static_cast<int>(state.range(0));
   const int depth = static_cast<int>(state.range(1));
-  Monitor mon = make_monitor(formulas, depth);
+  Monitor mon = make_monitor(formulas, depth, bind);
+  std::size_t records = 0;
   Bits bits;
   std::vector<Sample> row(kInputs);
   std::int64_t steps = 0;
   std::size_t verdicts = 0;
   const std::int64_t per_iteration = one_million ? 1'000'000 : 1;
+  const long allocations_before = g_allocations;
   for (auto _ : state) {
     for (std::int64_t s = 0; s < per_iteration; ++s) {
       // Each input stays put most of the time (a recorded trace changes slowly), flipping with
@@ -88,9 +115,11 @@ void run_steps(benchmark::State& state, bool one_million) {
       for (auto& x : row) x.status = Status::ok;
       mon.step(row);
       verdicts += mon.verdicts().size();
+      records += mon.test_records().size();
     }
     steps += per_iteration;
   }
+  const long allocations = g_allocations - allocations_before;
   benchmark::DoNotOptimize(verdicts);
   std::size_t bytes = 0;
   for (int f = 0; f < formulas; ++f) bytes += mon.formula_memory_bytes(static_cast<std::size_t>(f));
@@ -98,14 +127,23 @@ void run_steps(benchmark::State& state, bool one_million) {
       benchmark::Counter(static_cast<double>(steps) * formulas, benchmark::Counter::kIsRate);
   state.counters["bytes_per_formula"] = static_cast<double>(bytes) / formulas;
   state.counters["verdicts"] = static_cast<double>(verdicts);
+  state.counters["records"] = static_cast<double>(records);
+  // Includes the warm-up (the first steps size the queues of the test bindings).
+  state.counters["allocs_per_step"] = static_cast<double>(allocations) / static_cast<double>(steps);
 }
 
 void BM_MonitorStep(benchmark::State& state) { run_steps(state, false); }
 void BM_MonitorTrace1M(benchmark::State& state) { run_steps(state, true); }
+void BM_MonitorTrace1MBoundTests(benchmark::State& state) { run_steps(state, true, true); }
 
 BENCHMARK(BM_MonitorStep)->ArgsProduct({{1, 10, 100}, {1, 2, 3, 4, 5}});
 BENCHMARK(BM_MonitorTrace1M)
     ->ArgsProduct({{1, 10, 100}, {1, 3, 5}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+// The same with every formula bound to a test: verdicts become test records each step.
+BENCHMARK(BM_MonitorTrace1MBoundTests)
+    ->ArgsProduct({{1, 10}, {1, 3}})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 

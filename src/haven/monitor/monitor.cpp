@@ -4,7 +4,6 @@
 #include <bit>
 #include <cassert>
 #include <cmath>
-#include <deque>
 #include <map>
 
 #include <fmt/format.h>
@@ -129,6 +128,35 @@ struct TNode {
   }
 };
 
+// A FIFO on a power-of-two ring that grows by doubling and never shrinks: unlike std::deque,
+// which frees and allocates blocks as it slides, it stops allocating once it has reached the
+// longest queue the spec produces (bounded by the formulas' horizons).
+template <class T>
+class Fifo {
+ public:
+  bool empty() const { return size_ == 0; }
+  const T& front() const { return buf_[head_]; }
+  void pop_front() {
+    head_ = (head_ + 1) & (buf_.size() - 1);
+    --size_;
+  }
+  void push_back(T v) {
+    if (size_ == buf_.size()) grow();
+    buf_[(head_ + size_) & (buf_.size() - 1)] = v;
+    ++size_;
+  }
+
+ private:
+  void grow() {
+    std::vector<T> bigger(std::max<std::size_t>(8, buf_.size() * 2));
+    for (std::size_t i = 0; i < size_; ++i) bigger[i] = buf_[(head_ + i) & (buf_.size() - 1)];
+    buf_ = std::move(bigger);
+    head_ = 0;
+  }
+  std::vector<T> buf_;
+  std::size_t head_ = 0, size_ = 0;
+};
+
 }  // namespace
 
 struct Monitor::Impl {
@@ -162,10 +190,12 @@ struct Monitor::Impl {
     std::int64_t enable = -1;  // vnode, or -1
     bool latch = false;
     bool latched = false;
-    std::deque<std::uint8_t> enable_pending;  // formula kind: enable at steps not yet verdicted
-    std::deque<TestResult> ready;
+    Fifo<std::uint8_t> enable_pending;  // formula kind: enable at steps not yet verdicted
+    Fifo<TestResult> ready;
   };
   std::vector<Slot> slots;
+  // Per formula: the slots bound to it, ascending (a verdict visits only those, not every slot).
+  std::vector<std::vector<std::uint32_t>> formula_slots;
   std::vector<std::string> test_ids;
   std::int64_t next_record = 0;
 
@@ -173,6 +203,13 @@ struct Monitor::Impl {
   bool finished = false;
   std::vector<FormulaVerdict> verdicts;
   std::vector<TestRecord> records;
+  std::vector<std::vector<TestResult>> spare_results;  // storage of records already handed out
+
+  // Empties `records`, keeping each record's result storage for the next ones.
+  void recycle_records() {
+    for (TestRecord& r : records) spare_results.push_back(std::move(r.results));
+    records.clear();
+  }
 
   // ---- compilation
   std::uint32_t add_v(VNode n) {
@@ -662,8 +699,8 @@ struct Monitor::Impl {
       }
     }
     for (const FormulaVerdict& v : verdicts) {
-      for (Slot& slot : slots) {
-        if (!slot.bound || slot.kind != SourceKind::formula || slot.source != v.formula) continue;
+      for (const std::uint32_t si : formula_slots[v.formula]) {  // the tests bound to it
+        Slot& slot = slots[si];
         const bool enabled = slot.enable_pending.front() != 0;
         slot.enable_pending.pop_front();
         TestResult r = !enabled                ? TestResult::unknown
@@ -679,6 +716,11 @@ struct Monitor::Impl {
       if (!complete) break;
       TestRecord rec;
       rec.step = next_record++;
+      if (!spare_results.empty()) {  // the storage of a record handed out before: no allocation
+        rec.results = std::move(spare_results.back());
+        spare_results.pop_back();
+        rec.results.clear();
+      }
       rec.results.reserve(slots.size());
       for (Slot& slot : slots) {
         rec.results.push_back(slot.ready.front());
@@ -799,6 +841,10 @@ core::Result<Monitor> Monitor::create(const Spec& spec, const fml::CompiledModel
     for (const Binding& b : spec.bindings) m.slots.push_back(slot_for(b));
   }
   for (const auto& s : m.slots) m.test_ids.push_back(s.id);
+  m.formula_slots.assign(spec.formulas.size(), {});
+  for (std::size_t i = 0; i < m.slots.size(); ++i)
+    if (m.slots[i].bound && m.slots[i].kind == SourceKind::formula)
+      m.formula_slots[m.slots[i].source].push_back(static_cast<std::uint32_t>(i));
   m.vals.assign(m.vnodes.size(), Sample{});
   m.size_buffers();
   return Monitor(std::move(impl));
@@ -813,7 +859,7 @@ void Monitor::step(std::span<const Sample> inputs) {
   Impl& m = *impl_;
   assert(!m.finished);
   m.verdicts.clear();
-  m.records.clear();
+  m.recycle_records();
   m.update_inputs(inputs);
   m.eval_values();
   m.run_step(false);
@@ -824,7 +870,7 @@ void Monitor::step(std::span<const Sample> inputs) {
 void Monitor::finish() {
   Impl& m = *impl_;
   m.verdicts.clear();
-  m.records.clear();
+  m.recycle_records();
   if (m.finished) return;
   m.finished = true;
   if (m.k > 0) {
