@@ -25,20 +25,25 @@ struct CaseStudy {
 
 CaseStudy run_case_study(bool with_model) {
   CaseStudy cs;
+  // Each failure ends the case study (with the test failed): what follows needs the value.
   auto spec = read_spec(kDir + "monitors.c2po");
   EXPECT_TRUE(spec.has_value()) << (spec ? "" : spec.error().details.format_all());
+  if (!spec) return cs;
   cs.spec = *spec;
   std::optional<fml::CompiledModel> model;
   if (with_model) {
     auto m = fml::load_compiled_model(kDir + "model.fml.yaml");
     EXPECT_TRUE(m.has_value()) << (m ? "" : m.error().message + m.error().details.format_all());
+    if (!m) return cs;
     model = std::move(*m);
   }
   const auto types = input_types(cs.spec);
   auto trace = read_trace_csv(kDir + "traces/lidar_stuck.csv", &types);
   EXPECT_TRUE(trace.has_value()) << (trace ? "" : trace.error().details.format_all());
+  if (!trace) return cs;
   auto mon = Monitor::create(cs.spec, model ? &*model : nullptr);
   EXPECT_TRUE(mon.has_value()) << (mon ? "" : mon.error().details.format_all());
+  if (!mon) return cs;
   cs.ids = mon->test_ids();
   auto ok = replay(cs.spec, *trace, *mon, [&](std::int64_t) {
     for (const auto& v : mon->verdicts()) {
