@@ -1,5 +1,6 @@
 #include "haven/report/map.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -26,18 +27,20 @@ std::vector<Point2> ring_of(const world::Footprint& footprint) {
   return ring;
 }
 
-// The mean of the distinct vertices: inside for the convex shapes of airspace, near enough
-// for a label otherwise.
-Point2 label_point(const std::vector<Point2>& ring) {
+// The corners of the outline's bounding box: a label at the north-west corner sits just above
+// the outline (at the south-west one, just below), where it covers nothing inside.
+Point2 top_left(const std::vector<Point2>& ring) {
   if (ring.empty()) return {};
-  std::size_t n = ring.size();
-  if (n > 1 && ring.front().x == ring.back().x && ring.front().y == ring.back().y) --n;
-  Point2 c;
-  for (std::size_t i = 0; i < n; ++i) {
-    c.x += ring[i].x;
-    c.y += ring[i].y;
-  }
-  return {c.x / static_cast<double>(n), c.y / static_cast<double>(n)};
+  Point2 c = ring.front();
+  for (const auto& p : ring) c = {std::min(c.x, p.x), std::max(c.y, p.y)};
+  return c;
+}
+
+Point2 bottom_left(const std::vector<Point2>& ring) {
+  if (ring.empty()) return {};
+  Point2 c = ring.front();
+  for (const auto& p : ring) c = {std::min(c.x, p.x), std::min(c.y, p.y)};
+  return c;
 }
 
 std::string band_text(const world::AltitudeBand& band) {
@@ -74,7 +77,7 @@ void draw_world(SvgFigure& fig, const world::World& world) {
                           v.owner.empty() ? "" : ", owner " + v.owner, band_text(v.band));
     const auto ring = ring_of(v.footprint);
     fig.polygon(ring, s);
-    fig.label(label_point(ring), v.name.empty() ? v.id : v.name, 10, s.stroke);
+    fig.label(top_left(ring), v.name.empty() ? v.id : v.name, 10, s.stroke, {2, -3});
   }
   for (const auto& o : world.obstacles()) {
     Style s;
@@ -107,7 +110,8 @@ void draw_world(SvgFigure& fig, const world::World& world) {
     }
     s.fill = "none";
     fig.polygon(ring, s);
-    fig.label(label_point(ring), "fence " + (f.name.empty() ? f.id : f.name), 10, kFenceColor);
+    fig.label(bottom_left(ring), "fence " + (f.name.empty() ? f.id : f.name), 10, kFenceColor,
+              {2, 12});
   }
 }
 
@@ -122,7 +126,8 @@ void draw_sites(SvgFigure& fig, const world::World& world) {
                           site.open ? "open" : "closed", site.ground_amsl_m);
     const Point2 at{site.enu.x(), site.enu.y()};
     fig.circle(at, 8, s);
-    fig.label(at, "H " + site.id + (site.open ? "" : " (closed)"), 12, site.open ? "#000" : "#999");
+    fig.label(at, "H " + site.id + (site.open ? "" : " (closed)"), 12, site.open ? "#000" : "#999",
+              {11, 4});
   }
 }
 
@@ -236,7 +241,7 @@ std::string draw_map(const FlightReport& report, double width_px, double height_
     s.fill = "#fff";
     s.title = fmt::format("waypoint {} ({:.1f} E, {:.1f} N)", w.label, w.east_m, w.north_m);
     fig.circle({w.east_m, w.north_m}, 3, s);
-    fig.label({w.east_m, w.north_m}, w.label, 9, kPlannedColor);
+    fig.label({w.east_m, w.north_m}, w.label, 9, kPlannedColor, {4, -3});
   }
   if (report.world) draw_sites(fig, *report.world);
 

@@ -24,8 +24,7 @@ constexpr MarkStyle kMarked[] = {
 
 std::string series_caption(const std::vector<Series>& series) {
   std::string out;
-  for (const auto& s : series)
-    out += fmt::format("{}{} ({})", out.empty() ? "" : ", ", s.name, s.color);
+  for (const auto& s : series) out += fmt::format("{}{}", out.empty() ? "" : ", ", s.name);
   return out;
 }
 
@@ -84,7 +83,7 @@ std::vector<ProfileFigure> draw_profiles(const FlightReport& report) {
   }
   for (const auto& e : report.events) t1 = std::max(t1, e.t_s);
 
-  Series east{"east [m]", "#1f5fbf", {}}, north{"north [m]", "#e67e22", {}};
+  Series east{"east [m] (blue)", "#1f5fbf", {}}, north{"north [m] (orange)", "#e67e22", {}};
   Series agl{"height AGL [m]", "#111111", {}}, soc{"state of charge [%]", "#1e7e34", {}};
   for (const auto& s : report.track) {
     east.points.push_back({s.t_s, s.east_m});

@@ -68,10 +68,11 @@ void SvgFigure::polyline(const std::vector<Point2>& points, const Style& style) 
 void SvgFigure::circle(Point2 centre, double radius_px, const Style& style) {
   elements_.push_back({Element::Kind::circle, {centre}, style, radius_px, {}});
 }
-void SvgFigure::label(Point2 at, std::string_view text, double size_px, std::string_view color) {
+void SvgFigure::label(Point2 at, std::string_view text, double size_px, std::string_view color,
+                      Point2 offset_px) {
   Style s;
   s.fill = std::string(color);
-  elements_.push_back({Element::Kind::label, {at}, s, size_px, std::string(text)});
+  elements_.push_back({Element::Kind::label, {at}, s, size_px, std::string(text), offset_px});
 }
 void SvgFigure::vertical_marker(double x, std::string_view text, std::string_view color,
                                 int label_row) {
@@ -193,7 +194,8 @@ std::string SvgFigure::render_with(std::string_view namespace_attribute) const {
         const auto [x, y] = to_px(e.points.front(), b);
         out += fmt::format(R"(<text x="{:.2f}" y="{:.2f}" font-size="{:.0f}" fill="{}">{}</text>)"
                            "\n",
-                           x, y, e.size, escape(e.style.fill), escape(e.text));
+                           x + e.offset_px.x, y + e.offset_px.y, e.size, escape(e.style.fill),
+                           escape(e.text));
         break;
       }
       case Element::Kind::vline: {

@@ -39,8 +39,10 @@ class SvgFigure {
   void polygon(const std::vector<Point2>& ring, const Style& style);
   void polyline(const std::vector<Point2>& points, const Style& style);
   void circle(Point2 centre, double radius_px, const Style& style);
-  void label(Point2 at, std::string_view text, double size_px = 11,
-             std::string_view color = "#222");
+  // A text whose baseline starts at `at`, moved by `offset_px` on the page (e.g. beside a
+  // marker; positive y is down).
+  void label(Point2 at, std::string_view text, double size_px = 11, std::string_view color = "#222",
+             Point2 offset_px = {});
   // A vertical line across the whole plot at x (a chart's event time), with a label on top;
   // `label_row` moves the label down by that many lines so that close marks stay readable.
   void vertical_marker(double x, std::string_view text, std::string_view color, int label_row = 0);
@@ -67,6 +69,7 @@ class SvgFigure {
     Style style;
     double size = 0;
     std::string text;
+    Point2 offset_px{};
   };
   std::pair<double, double> to_px(Point2 p, const Bounds& b) const;
   Bounds effective_bounds() const;
