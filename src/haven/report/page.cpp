@@ -33,7 +33,7 @@ void summary_section(HtmlPage& page, const FlightReport& r) {
   page.heading("Summary", "summary");
   std::vector<std::vector<std::string>> rows;
   for (const auto& [k, v] : r.summary) rows.push_back({k, v});
-  page.table({"", ""}, rows);
+  page.table({"item", "value"}, rows);
 }
 
 void map_section(HtmlPage& page, const FlightReport& r) {
