@@ -8,6 +8,12 @@
 
 function(haven_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  # g++ 12 at -O2/-O3 raises -Wrestrict on libstdc++'s own std::string concatenation
+  # (GCC bugs 105329 / 105651, fixed in g++ 13): a false positive in the library's code, not
+  # ours, so the release build could not use -Werror at all. Only that warning, only g++ < 13.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
   if(HAVEN_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -172,13 +172,13 @@ class PlanReader {
       frame.reset();
     }
     if (!frame || !command || !params) return;
+    const int cmd = static_cast<int>(command.value_or(0));
     std::array<double, 7> p{};
     for (std::size_t i = 0; i < 7; ++i) {
       auto v = r_.as_number(params->items[i], fmt::format("params[{}]", i), true);
       if (!v) return;
       p[i] = *v;
     }
-    const int cmd = static_cast<int>(*command);
     if (cmd == 178) {  // DO_CHANGE_SPEED: p2 m/s; −1 no change; −2 default
       if (p[1] > 0)
         speed_mps_ = p[1];

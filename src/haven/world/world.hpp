@@ -70,7 +70,7 @@ struct Footprint {
   // Filled by World::build:
   Polygon2 enu_polygon;  // the polygon, or a circumscribed 32-gon of the circle
   Point2 enu_center{0, 0};
-  Box2 enu_box;
+  Box2 enu_box{Point2{0, 0}, Point2{0, 0}};
 };
 
 // Lower and upper limit of a volume, each with its reference; `*_amsl_m` filled by build.
