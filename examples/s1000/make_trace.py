@@ -44,7 +44,7 @@ def main():
     here = os.path.dirname(os.path.abspath(__file__))
     out_path = os.path.join(here, "traces", "lidar_stuck.csv")
     rows = ["t_s,alt_baro_m,alt_gps_m,alt_lidar_m,mode_auto,hdg_achieved,hdg_changed,"
-            "ad_active_altitude_check"]
+            "ad_active_altitude_check,gps_fix"]
     baro_bias_m = 0.0
     for t in range(DURATION_S + 1):
         alt = true_alt_m(t)
@@ -62,7 +62,10 @@ def main():
         settling = any(0 <= t - s < 2 for s in TURNS_S)
         achieved = 0 if settling else 1
         active = 1 if CHECK_START_S <= t < CHECK_START_S + CHECK_DURATION_S else 0
-        rows.append(f"{t},{baro:.2f},{gps_cell},{lidar_cell},1,{achieved},{changed},{active}")
+        # The receiver keeps its fix; a missing GPS message leaves its fix flag missing too.
+        fix_cell = "" if t == GPS_DROPOUT_S else "1"
+        rows.append(f"{t},{baro:.2f},{gps_cell},{lidar_cell},1,{achieved},{changed},{active},"
+                    f"{fix_cell}")
     os.makedirs(os.path.dirname(out_path), exist_ok=True)
     with open(out_path, "w", encoding="utf-8") as f:
         f.write("\n".join(rows) + "\n")

@@ -89,7 +89,7 @@ TEST(MonitorCli, R2u2FormatAggregatesRuns) {
 TEST(MonitorCli, CheckSummarisesAValidSpec) {
   auto r = run_haven({"monitor", "check", kSpec, "--model", kModel});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_THAT(r.out, HasSubstr("ok: 7 inputs, 4 formulas (largest horizon 6 steps)"));
+  EXPECT_THAT(r.out, HasSubstr("ok: 8 inputs, 4 formulas (largest horizon 6 steps)"));
 }
 
 TEST(MonitorCli, MalformedSpecExitsTwoWithLocatedErrors) {

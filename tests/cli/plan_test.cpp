@@ -109,11 +109,13 @@ TEST(PlanCli, WithoutTheOtherAircraftItTakesTheNorthWestPad) {
   EXPECT_EQ(p["site"], "NORTHWEST");
 }
 
-// Disabled: a known bug (issue 7 stays open) — with the low_battery state the DM answers
-// parachute where land-now at the spot below is expected.
-TEST(PlanCli, DISABLED_TooLittleBatteryLandsImmediately) {
+// 27 % left: no pad within reach with the reserves, but enough to land where it is (no
+// missed-approach allowance there).
+TEST(PlanCli, TooLittleBatteryLandsImmediately) {
   auto p = plan_of(run_haven(args("low_battery", "lidar_bad")));
   EXPECT_EQ(p["terminal"], "land_now");
+  EXPECT_EQ(p["schemas"], nlohmann::json::array({"LI"}));
+  EXPECT_TRUE(p["validated"].get<bool>());
 }
 
 TEST(PlanCli, AnEmptyBatteryMeansParachute) {

@@ -58,6 +58,7 @@ ORANGE = [(-100, 190), (40, 190), (40, 380), (-480, 380), (-480, 320), (-100, 32
 WEST_NOFLY = rect(-560, -300, -430, 500)              # the highway edge of the field
 HANGAR_NOFLY = rect(170, -40, 260, 180)               # between the survey and the east pad
 FENCE = rect(-500, -75, 700, -60)                     # the exclusion fence across the field
+ACROSS_EAST_ROUTE = rect(300, 40, 340, 260)           # counterfactual: reserved mid-flight
 SURVEY = [(0, 0), (100, 0), (100, 20), (0, 20), (0, 40), (100, 40), (100, 60), (0, 60),
           (0, 80), (100, 80)]                         # boustrophedon, W1..W10
 AD_ALLOWED = {3, 5, 7, 9}                             # waypoints where the 4 m climb may be flown
@@ -107,25 +108,32 @@ def fence_geojson():
                 requiresFunction="precision_altitude")]}
 
 
+def vertices(points):
+    return [{"lat": ll(*p)[0], "lng": ll(*p)[1]} for p in points]
+
+
+def intent(uuid, manager, points):
+    return {"operational_intent": {
+        "reference": {"id": uuid, "manager": manager, "uss_availability": "Normal",
+                      "version": 1, "state": "Activated",
+                      "uss_base_url": f"https://{manager}.example",
+                      "subscription_id": "00000000-0000-4000-8000-000000000000"},
+        "details": {"priority": 0, "off_nominal_volumes": [], "volumes": [
+            {"volume": {"outline_polygon": {"vertices": vertices(points)},
+                        "altitude_lower": {"value": round(HOME_AMSL + GEOID, 3),
+                                           "reference": "W84", "units": "M"},
+                        "altitude_upper": {"value": round(HOME_AMSL + OTHERS_TOP_AGL + GEOID, 3),
+                                           "reference": "W84", "units": "M"}}}]}}}
+
+
 def others_f3548():
-    def vertices(points):
-        return [{"lat": ll(*p)[0], "lng": ll(*p)[1]} for p in points]
-
-    def intent(uuid, manager, points):
-        return {"operational_intent": {
-            "reference": {"id": uuid, "manager": manager, "uss_availability": "Normal",
-                          "version": 1, "state": "Activated",
-                          "uss_base_url": f"https://{manager}.example",
-                          "subscription_id": "00000000-0000-4000-8000-000000000000"},
-            "details": {"priority": 0, "off_nominal_volumes": [], "volumes": [
-                {"volume": {"outline_polygon": {"vertices": vertices(points)},
-                            "altitude_lower": {"value": round(HOME_AMSL + GEOID, 3),
-                                               "reference": "W84", "units": "M"},
-                            "altitude_upper": {"value": round(HOME_AMSL + OTHERS_TOP_AGL + GEOID, 3),
-                                               "reference": "W84", "units": "M"}}}]}}}
-
     return [intent("6f1c1e0a-3b7d-4c55-9a2e-1d8f00a0c001", "yellow", YELLOW),
             intent("6f1c1e0a-3b7d-4c55-9a2e-1d8f00a0c002", "orange", ORANGE)]
+
+
+def across_east_route_f3548():
+    """Counterfactual: a volume UTM reserves during the flight across the east pad's approach."""
+    return [intent("6f1c1e0a-3b7d-4c55-9a2e-1d8f00a0c003", "green", ACROSS_EAST_ROUTE)]
 
 
 def mission_plan():
@@ -161,3 +169,5 @@ write(os.path.join(here, "field.geojson"), field_geojson())
 write(os.path.join(here, "fence.geojson"), fence_geojson())
 write(os.path.join(here, "others.f3548.json"), others_f3548())
 write(os.path.join(here, "..", "mission.plan"), mission_plan())
+write(os.path.join(here, "..", "counterfactuals", "across-east-route.f3548.json"),
+      across_east_route_f3548())

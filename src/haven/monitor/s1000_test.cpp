@@ -124,7 +124,10 @@ TEST_F(S1000, HeadingPropertyHoldsThroughTheTurns) {
 
 TEST(S1000WithoutModel, BoundTestsAloneGiveTheSameVerdicts) {
   const CaseStudy cs = run_case_study(false);
-  ASSERT_EQ(cs.ids.size(), 4u);
+  // alt_consistency, gps_fix_lost and the three Altitude Check tests.
+  ASSERT_EQ(cs.ids.size(), 5u);
+  // The trace's GPS keeps its fix (one missing message is not two samples without fix).
+  EXPECT_EQ(count(cs.results.at("tests.gps_fix_lost"), TestResult::fail), 0u);
   const auto& alt = cs.results.at("tests.alt_consistency");
   const std::int64_t fail_at = first(alt, TestResult::fail);
   EXPECT_GE(fail_at, 121);

@@ -81,12 +81,18 @@ Capabilities capabilities_for(const fml::CompiledModel& model, const core::Bitse
     for (std::size_t fn : impact.lost)
       if (fn < n) direct_loss[fn] = true;
     intersect(caps.restrict, impact.restrict);
-    if (impact.force_mode) caps.mode = *impact.force_mode;
+    if (impact.force_mode) {
+      caps.mode = *impact.force_mode;
+      caps.forced_mode = *impact.force_mode;
+    }
   }
   for (std::size_t r : applied) {
     if (r >= model.recoveries.size()) continue;
     intersect(caps.restrict, model.recoveries[r].restrict);
-    if (model.recoveries[r].result_mode) caps.mode = *model.recoveries[r].result_mode;
+    if (model.recoveries[r].result_mode) {
+      caps.mode = *model.recoveries[r].result_mode;
+      caps.forced_mode.reset();
+    }
   }
 
   // Evaluate the AND/OR tree bottom-up by memoised recursion (the tree is acyclic; a guard

@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,8 +31,12 @@ struct Capabilities {
   core::Bitset functions;                      // available, per model function index
   std::map<std::string, fml::Range> restrict;  // variable id → allowed range (intersected)
   std::size_t mode = 0;                        // index into the model's modes
-  core::Bitset assumed_faults;                 // faults the plan must survive
-  bool infeasible_restriction = false;         // some range became empty (min > max)
+  // Set when an impact in force forces a mode (e.g. GPS lost → land): the autopilot takes over
+  // in that mode, so no schema may plan more flight (FP, AD, S, DA); R (a recovery may lift the
+  // impact), LI and P still apply. A recovery's result mode clears it.
+  std::optional<std::size_t> forced_mode;
+  core::Bitset assumed_faults;          // faults the plan must survive
+  bool infeasible_restriction = false;  // some range became empty (min > max)
 
   bool has(std::size_t function) const;
   // Convenience bounds (±inf when unrestricted).

@@ -415,6 +415,53 @@ TEST(CaseStudy, WithTheAltitudeAmbiguityThePlanStartsWithTheAltitudeCheck) {
   }
 }
 
+// The closed loop's case: the ambiguity appears mid-leg, away from any ad_allowed spot, at the
+// survey's 4 m AGL, below the 9.144 m floor of the worst case (LIDAR). The AD schema flies on to
+// the next ad_allowed waypoint as a transit raised above that floor (not as a survey leg, whose
+// precision altitude may be lost), flies the maneuver there, and plans the rest for the worst.
+TEST(CaseStudy, AmbiguityMidLegFliesToTheNextAllowedSpotAboveTheWorstCaseFloor) {
+  Case c;
+  c.ambiguity();
+  c.state.position = {100, 0, 4};
+  c.state.tags_here.clear();
+  auto d = c.decide();
+  ASSERT_FALSE(d.plan.schemas.empty());
+  EXPECT_EQ(d.plan.schemas.front(), "AD");
+  const auto maneuver = std::find_if(d.plan.steps.begin(), d.plan.steps.end(),
+                                     [](const Step& s) { return s.kind == StepKind::maneuver; });
+  ASSERT_NE(maneuver, d.plan.steps.end());
+  EXPECT_EQ(maneuver->label, "altitude_check");
+  ASSERT_NE(maneuver, d.plan.steps.begin());
+  for (auto s = d.plan.steps.begin(); s != maneuver; ++s) {
+    EXPECT_EQ(s->kind, StepKind::go_to);
+    EXPECT_FALSE(s->survey) << s->label;
+    EXPECT_GE(s->alt_agl_m, 9.144) << s->label;
+  }
+  // The maneuver is flown at the first ad_allowed waypoint ahead (w3; w2 is not allowed).
+  EXPECT_EQ(std::prev(maneuver)->label, "w3");
+  EXPECT_EQ(d.plan.terminal, Terminal::divert);
+}
+
+// An impact that forces a mode (the S1000's GPS loss of fix → land) ends planned flight: FP, S
+// and DA say why they do not apply, and the plan is to land where the aircraft is.
+TEST(CaseStudy, AForcedLandingModeLeavesOnlyLandingNow) {
+  Case c;
+  fml::Impact gps_lost;
+  gps_lost.faults = {Ids::gps};
+  gps_lost.force_mode = c.model.mode_index("land");
+  ASSERT_NE(*gps_lost.force_mode, fml::kNone);
+  c.model.impacts.push_back(gps_lost);
+  c.health.labels[Ids::gps] = FaultLabel::bad;
+  auto d = c.decide();
+  EXPECT_EQ(d.plan.terminal, Terminal::land_now);
+  for (const char* schema : {"FP", "DA"}) {
+    const auto nodes = nodes_of(d.trace, schema);
+    ASSERT_FALSE(nodes.empty()) << schema;
+    ASSERT_TRUE(nodes.front()->rejection) << schema;
+    EXPECT_EQ(nodes.front()->rejection->check, "forced_mode") << schema;
+  }
+}
+
 TEST(CaseStudy, WithLidarBadTheDmDivertsToTheThirdPadForTheRightReasons) {
   Case c;
   c.lidar_bad();

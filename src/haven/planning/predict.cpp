@@ -244,14 +244,16 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
         push_step(StepKind::reconfigure, a, x.state.ground_speed_mps);
         break;
       case ActionKind::land: {
-        // Hover allowance for a missed approach first, then the descent to the ground.
+        // Hover allowance for a missed approach first, then the descent to the ground. Landing
+        // where the aircraft is (LI) has no approach to miss, so no allowance.
         Position ground = x.state.position;
         ground.alt_amsl_m = ctx.airspace.terrain_amsl_m(ground.east_m, ground.north_m);
         if (!std::isfinite(ground.alt_amsl_m))
           return std::unexpected(reject("terrain", "no terrain height at the landing spot",
                                         x.state.position, x.state.t_s));
         LegFlags lflags{outcome.emergency, true, escaping && first_leg, true};
-        const double hover = ctx.limits.landing_hover_s;
+        const double hover =
+            outcome.terminal == Terminal::land_now ? 0.0 : ctx.limits.landing_hover_s;
         if (auto r = fly(ground, 0, lflags, 0)) return std::unexpected(*r);
         const auto allowance = ctx.energy.fly(x.battery, 0, 0, 0, 0, hover);
         const double touchdown_soc = allowance.end.soc_pessimistic;

@@ -12,6 +12,8 @@ namespace haven::planning {
 namespace {
 
 constexpr std::uint32_t kDefaultProcedureUses = 2;  // when the model sets no max_uses
+// Above a restriction's floor by this much, so sensor noise does not put a transit below it.
+constexpr double kTransitFloorMarginM = 0.5;
 
 Rejection why(std::string check, std::string detail, const Node& node) {
   return Rejection{std::move(check), std::move(detail), node.state.position, node.state.t_s};
@@ -26,6 +28,16 @@ Candidate not_applicable(std::map<std::string, std::string> args, Rejection r) {
 
 bool has_tag(const std::vector<std::string>& tags, const std::string& tag) {
   return std::find(tags.begin(), tags.end(), tag) != tags.end();
+}
+
+// A mode forced by an impact (capabilities.hpp) ends planned flight: the reason, if so.
+std::optional<Rejection> forced_mode(const Context& ctx, const Node& node) {
+  if (!node.caps.forced_mode) return std::nullopt;
+  const std::size_t m = *node.caps.forced_mode;
+  return why("forced_mode",
+             fmt::format("a fault's impact forces mode {}: no further flight can be planned",
+                         m < ctx.model.modes.size() ? ctx.model.modes[m] : "?"),
+             node);
 }
 
 bool waypoint_has_tag(const Waypoint& w, const std::string& tag) {
@@ -96,6 +108,10 @@ class FollowPlanSchema final : public Schema {
     }
     const Waypoint& w = ctx.mission.waypoints[node.next];
     std::map<std::string, std::string> args{{"waypoint", w.id}};
+    if (auto r = forced_mode(ctx, node)) {
+      emit(not_applicable(args, std::move(*r)));
+      return;
+    }
     if (w.survey) {
       if (auto missing = missing_survey_function(ctx, node.caps)) {
         emit(not_applicable(
@@ -122,6 +138,12 @@ class ActiveDiagnosisSchema final : public Schema {
   void expand(const Context& ctx, const Node& node,
               const std::function<bool(Candidate&&)>& emit) const override {
     const auto& model = ctx.model;
+    if (!node.health.groups.empty()) {
+      if (auto r = forced_mode(ctx, node)) {
+        emit(not_applicable({}, std::move(*r)));
+        return;
+      }
+    }
     bool any_group = false;
     for (std::size_t gi = 0; gi < node.health.groups.size(); ++gi) {
       const auto& group = node.health.groups[gi];
@@ -207,9 +229,20 @@ class ActiveDiagnosisSchema final : public Schema {
       c.args["at"] = at ? ctx.mission.waypoints[*at].id : "here";
       c.args["worst_outcome"] = worst < model.faults.size() ? model.faults[worst].id : "";
       if (at) {
+        // The way to the maneuver is flown while the ambiguity holds, so under its worst case:
+        // a survey leg whose functions may be lost becomes a transit, raised to the floor the
+        // worst case imposes (e.g. 9.144 m AGL if the LIDAR is the culprit). The goals on the
+        // way are not claimed; the rest is planned for the worst outcome anyway.
+        const bool survey_possible = !missing_survey_function(ctx, node.caps).has_value();
+        const double floor_m = floor_agl_m(ctx, node.caps);
         for (std::size_t k = node.next; k <= *at; ++k) {
           const auto& w = ctx.mission.waypoints[k];
-          c.outcome.actions.push_back({ActionKind::go_to, w.id, w.position, w.speed_mps, w.survey});
+          Position target = w.position;
+          const double agl = agl_m(ctx.airspace, target);
+          if (std::isfinite(floor_m) && agl < floor_m + kTransitFloorMarginM)
+            target.alt_amsl_m += floor_m + kTransitFloorMarginM - agl;
+          c.outcome.actions.push_back(
+              {ActionKind::go_to, w.id, target, w.speed_mps, w.survey && survey_possible});
         }
         c.outcome.next = *at + 1;
         c.outcome.tags_here = ctx.mission.waypoints[*at].tags;
@@ -326,6 +359,10 @@ class ShortcutSchema final : public Schema {
     }
     const Waypoint& w = wps[node.next];
     std::map<std::string, std::string> args{{"skip", w.id}};
+    if (auto r = forced_mode(ctx, node)) {
+      emit(not_applicable(args, std::move(*r)));
+      return;
+    }
     if (!ctx.mission.allow_shortcuts) {
       emit(not_applicable(args, why("profile", "the mission profile forbids shortcuts", node)));
       return;
@@ -365,6 +402,10 @@ class DivertSchema final : public Schema {
   std::string_view name() const override { return "DA"; }
   void expand(const Context& ctx, const Node& node,
               const std::function<bool(Candidate&&)>& emit) const override {
+    if (auto r = forced_mode(ctx, node)) {
+      emit(not_applicable({}, std::move(*r)));
+      return;
+    }
     const auto sites = ctx.airspace.landing_sites(node.state.position);
     if (sites.empty()) {
       emit(not_applicable({}, why("no_site", "no landing site in the database", node)));

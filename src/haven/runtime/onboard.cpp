@@ -215,7 +215,9 @@ void Onboard::decision_step(double t_s) {
                                              &state, validation::options_for(*setup_.aircraft));
   const planning::Problem problem{model, mission, state, health, airspace, energy, limits};
   DecisionReport report;
+  const double wall_start_s = setup_.wall_clock_s ? setup_.wall_clock_s() : 0.0;
   report.decision = planning::decide(problem, options);
+  if (setup_.wall_clock_s) report.wall_s = setup_.wall_clock_s() - wall_start_s;
   ++decisions_;
   // No plan is offered while a maneuver is flown: the executive could not adopt it before the
   // maneuver ends, and by then the evidence it brings has changed the health.

@@ -18,6 +18,7 @@
 // kept after the procedure ends, since what it showed does not stop being true when the
 // maneuver is over. The procedure counts as active for the diagnosis from then on.
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -62,6 +63,7 @@ struct DecisionReport {
   static constexpr const char* kTopic = "decision";
   planning::Decision decision;
   bool offered = false;  // different from the plan being flown, so offered to the executive
+  double wall_s = 0;     // how long the decision took, when OnboardSetup::wall_clock_s is set
 };
 
 struct CommandMessage {
@@ -91,6 +93,9 @@ struct OnboardSetup {
   planning::SearchMode search = planning::SearchMode::first;
   std::size_t max_nodes = 200000;
   std::string mode = "auto";  // the FML mode the aircraft flies in
+  // Live use and latency figures only: a wall clock to time each decision. The decision itself
+  // never reads it (its budget is nodes), so a run stays deterministic.
+  std::function<double()> wall_clock_s;
 };
 
 class Onboard {

@@ -372,6 +372,9 @@ Report validate(const planning::Plan& plan, const world::World& world,
   if (aircraft && !segments.empty()) {
     const auto predictor = aircraft->predictor();
     auto limits = aircraft->pessimistic_limits();
+    // The hover allowance is for a missed approach at a destination; landing where the
+    // aircraft is (land now) has none.
+    if (plan.terminal == planning::Terminal::land_now) limits.hover_allowance_s = 0;
     auto corner = aircraft->uncertainty.corner();
     corner.start_soc_offset = 0;  // the plan's start charge already has it
     (void)hover_after_s;

@@ -1,0 +1,12 @@
+# Counterfactual: the case study without the fence. The short way to the south pad is open.
+scenario: 1
+name: s1000-no-fence
+model: ../model.fml.yaml
+monitors: ../monitors.c2po
+world: [../world/field.geojson, ../world/others.f3548.json, ../mission.plan]
+aircraft: ../aircraft.yaml
+start: {waypoint: 0, soc: 0.95}
+sim: {dt_s: 0.1, duration_s: 900, seed: 1}
+search: {mode: first}
+faults:
+  - {at_s: 120, sensor: lidar, kind: stuck, value: 2.05}
