@@ -1,26 +1,219 @@
-// bench-depends: validation planning world routing prognostics fml core
+// bench-depends: validation planning world io routing prognostics fml core
 // The Decision Maker's cost (docs/performance/planning.md):
-//   CaseStudy/{first,best}: the LIDAR-BAD decision of the miniature case study (validation
-//     included, every emitted plan is validated), 1,000 decisions per iteration with median,
-//     p99 and max as counters;
-//   Scaling/W/S/V: waypoints × landing sites × reserved volumes, a healthy aircraft (follow the
-//     whole plan) and a LIDAR-BAD one (divert), brief runs.
+//   S1000/{lidar_bad,ambiguity}/{first,best}: the REAL case-study decisions, built from the
+//     files of examples/s1000 the way `haven plan` and the on-board decision app build them
+//     (model.fml.yaml, the world files + mission.plan, states/*.json, health/*.json, the
+//     validator as checker); 1,000 decisions per mode with median, p99 and max as counters;
+//   CaseStudy/{first,best}: the same decision on the miniature world of the tests;
+//   Scaling/W/S/V/divert: waypoints, landing sites, reserved volumes (one dimension at a time
+//     and the 1,000 × 300 × 10,000 corner), a healthy aircraft (follow the whole plan) and a
+//     LIDAR-BAD one (divert), with the peak heap in use during a decision;
+//   Budget/N: the same divert decision in best mode with a node budget of N, to show that the
+//     search's memory does not grow with the nodes it explores.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <cstdlib>
+#include <ctime>
+#include <new>
 #include <random>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "haven/core/file.hpp"
+#include "haven/fml/load.hpp"
+#include "haven/io/world_formats.hpp"
 #include "haven/planning/detail/test_fixtures.hpp"
+#include "haven/planning/inputs.hpp"
 #include "haven/planning/search.hpp"
 #include "haven/planning/world_adapter.hpp"
 #include "haven/validation/detail/test_world.hpp"
 #include "haven/validation/validate.hpp"
+#include "haven/world/load.hpp"
+
+// Heap accounting for the peak-memory figures: bytes live now and the high-water mark since the
+// last reset. Sizes are tracked with a small header so operator delete knows what it frees.
+namespace {
+std::atomic<long long> g_live_bytes{0};
+std::atomic<long long> g_peak_bytes{0};
+constexpr std::size_t kHeader = alignof(std::max_align_t);
+
+void* counted_alloc(std::size_t n) {
+  void* raw = std::malloc(n + kHeader);
+  if (!raw) throw std::bad_alloc();
+  *static_cast<std::size_t*>(raw) = n;
+  const long long live =
+      g_live_bytes.fetch_add(static_cast<long long>(n)) + static_cast<long long>(n);
+  long long peak = g_peak_bytes.load(std::memory_order_relaxed);
+  while (live > peak && !g_peak_bytes.compare_exchange_weak(peak, live)) {
+  }
+  return static_cast<char*>(raw) + kHeader;
+}
+void counted_free(void* p) noexcept {
+  if (!p) return;
+  void* raw = static_cast<char*>(p) - kHeader;
+  g_live_bytes.fetch_sub(static_cast<long long>(*static_cast<std::size_t*>(raw)));
+  std::free(raw);
+}
+// Resets the high-water mark to what is live now; returns that baseline.
+long long reset_peak() {
+  const long long live = g_live_bytes.load();
+  g_peak_bytes.store(live);
+  return live;
+}
+}  // namespace
+
+void* operator new(std::size_t n) { return counted_alloc(n); }
+void* operator new[](std::size_t n) { return counted_alloc(n); }
+void operator delete(void* p) noexcept { counted_free(p); }
+void operator delete[](void* p) noexcept { counted_free(p); }
+void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
+void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
 
 namespace {
 
 using namespace haven;
+
+std::string example(const std::string& rel) {
+  return std::string(HAVEN_SOURCE_DIR) + "/examples/s1000/" + rel;
+}
+
+template <class T>
+T must(core::Result<T> r, const char* what) {
+  if (!r) {
+    std::fprintf(stderr, "bench_planning: %s: %s\n", what, r.error().message.c_str());
+    std::abort();
+  }
+  return std::move(*r);
+}
+
+// The case study from its files, as apps/haven/plan_inputs.cpp builds it for `haven plan`.
+struct S1000Problem {
+  fml::CompiledModel model;
+  std::unique_ptr<world::World> world;
+  prognostics::Aircraft aircraft;
+  planning::Mission mission;
+  planning::State state;
+  planning::Health health;
+  planning::AircraftLimits limits;
+};
+
+std::unique_ptr<S1000Problem> load_s1000(const std::string& situation) {
+  auto p = std::make_unique<S1000Problem>();
+  p->model = must(fml::load_compiled_model(example("model.fml.yaml")), "model");
+  const std::string mission_path = example("mission.plan");
+  const auto mission_data = must(io::read_world_file(mission_path), "mission");
+  p->world = std::make_unique<world::World>(
+      must(world::load_world({example("world/field.geojson"), example("world/fence.geojson"),
+                              example("world/others.f3548.json"), mission_path}),
+           "world"));
+  p->aircraft = must(prognostics::load_aircraft(example("aircraft.yaml")), "aircraft");
+  p->limits = planning::limits_from_aircraft(p->aircraft);
+
+  const std::string state_path = example("states/" + situation + ".json");
+  const auto sf = must(
+      planning::parse_state(must(core::read_text_file(state_path), "state"), state_path), "state");
+  const auto enu = p->world->to_enu(sf.position);
+  p->state.position = {enu.x(), enu.y(),
+                       must(p->world->to_amsl_m(sf.altitude, sf.position), "altitude")};
+  p->state.ground_speed_mps = sf.ground_speed_mps;
+  p->state.t_s = sf.t_s;
+  p->state.soc_fraction = sf.soc_fraction;
+  p->state.soc_sigma = sf.soc_sigma;
+  p->state.mode = sf.mode;
+  p->state.tags_here = sf.tags_here;
+  p->state.recoveries_used = sf.recoveries_used;
+  p->state.procedures_flown = sf.procedures_flown;
+  const world::FlightPlan* plan = p->world->find_plan(mission_data.plans.front().name);
+  if (!plan) std::abort();
+  std::size_t next = sf.next_waypoint_index.value_or(0);
+  if (sf.next_waypoint_name)
+    for (std::size_t i = 0; i < plan->waypoints.size(); ++i)
+      if (plan->waypoints[i].name == *sf.next_waypoint_name) next = i;
+  p->mission = planning::mission_from_plan(*plan, next);
+
+  const std::string health_path = example("health/" + situation + ".json");
+  const auto hf =
+      must(planning::parse_health(must(core::read_text_file(health_path), "health"), health_path),
+           "health");
+  p->health = must(planning::resolve_health(hf, p->model), "health");
+  return p;
+}
+
+std::string summary(const planning::Decision& d) {
+  std::string s = std::string(planning::to_string(d.status)) + " [";
+  for (std::size_t i = 0; i < d.plan.schemas.size(); ++i) s += (i ? " " : "") + d.plan.schemas[i];
+  s += "] " + std::string(planning::to_string(d.plan.terminal));
+  if (!d.plan.site.empty()) s += " " + d.plan.site;
+  return s;
+}
+
+double thread_cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+}
+
+// Median, p99 and max of a sample, as counters named <prefix>_median_us etc.
+void percentiles(benchmark::State& st, std::vector<double> us, const std::string& prefix) {
+  std::sort(us.begin(), us.end());
+  st.counters[prefix + "median_us"] = us[us.size() / 2];
+  st.counters[prefix + "p99_us"] = us[us.size() * 99 / 100];
+  st.counters[prefix + "max_us"] = us.back();
+}
+
+// One decision exactly as Onboard::decision_step makes it (onboard.cpp): the validator is the
+// checker, every emitted plan is validated.
+void S1000(benchmark::State& st, const std::string& situation, planning::SearchMode mode) {
+  const auto p = load_s1000(situation);
+  const planning::WorldAirspace air(*p->world);
+  const planning::PrognosticsEnergy energy(p->aircraft);
+  auto decide_once = [&] {
+    planning::Options o;
+    o.mode = mode;
+    o.trace_cap = 0;  // the on-board cycle keeps no trace
+    o.checker = validation::make_checker(*p->world, &p->aircraft, &p->model, &p->health, &p->state,
+                                         validation::options_for(p->aircraft));
+    return planning::decide({p->model, p->mission, p->state, p->health, air, energy, p->limits}, o);
+  };
+  const auto first = decide_once();  // warms the routers' cache, as on board after cycle 1
+  // Wall time per decision (what the loop waits for) and this thread's CPU time (what the
+  // decision costs, without the time the shared machine gave to other processes).
+  std::vector<double> wall_us, cpu_us;
+  std::size_t expanded = 0;
+  for (auto _ : st) {
+    wall_us.clear();
+    cpu_us.clear();
+    for (int i = 0; i < 1000; ++i) {
+      const double c0 = thread_cpu_us();
+      const auto t0 = std::chrono::steady_clock::now();
+      auto d = decide_once();
+      wall_us.push_back(
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+      cpu_us.push_back(thread_cpu_us() - c0);
+      expanded = d.trace.expanded;
+      benchmark::DoNotOptimize(d);
+    }
+  }
+  percentiles(st, wall_us, "");
+  percentiles(st, cpu_us, "cpu_");
+  st.counters["expanded"] = static_cast<double>(expanded);
+  st.counters["validated"] = first.plan.validated ? 1 : 0;
+  st.SetLabel(summary(first));
+}
+BENCHMARK_CAPTURE(S1000, lidar_bad / first, "lidar_bad", planning::SearchMode::first)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(S1000, lidar_bad / best, "lidar_bad", planning::SearchMode::best)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(S1000, ambiguity / first, "ambiguity", planning::SearchMode::first)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(S1000, ambiguity / best, "ambiguity", planning::SearchMode::best)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 const prognostics::Aircraft& s1000() {
   static const prognostics::Aircraft a =
@@ -119,20 +312,76 @@ world::WorldData scaled(int waypoints, int sites, int volumes) {
   return d;
 }
 
+planning::Decision decide_scaled(const Problem& p, planning::SearchMode mode,
+                                 const planning::WorldAirspace& air,
+                                 const planning::EnergyModel& energy, std::size_t max_nodes) {
+  planning::Options o;
+  o.mode = mode;
+  o.trace_cap = 0;
+  o.budget.max_nodes = max_nodes;
+  o.checker = validation::make_checker(p.world, &s1000(), &p.model, &p.health, &p.state,
+                                       validation::options_for(s1000()));
+  return planning::decide({p.model, p.mission, p.state, p.health, air, energy, p.limits}, o);
+}
+
+// Time per decision and the peak heap the decision adds above what was live before it (the
+// world, its index and the routers' cache are built beforehand and not counted).
+void run_scaled(benchmark::State& st, const Problem& p, planning::SearchMode mode,
+                std::size_t max_nodes) {
+  planning::WorldAirspace air(p.world);
+  planning::PrognosticsEnergy energy(s1000());
+  {
+    auto warm = decide_scaled(p, mode, air, energy, max_nodes);  // fills the routers' cache
+    benchmark::DoNotOptimize(warm);
+  }
+  long long peak = 0;
+  std::size_t expanded = 0;
+  bool validated = false;
+  std::string label;
+  for (auto _ : st) {
+    const long long base = reset_peak();
+    auto d = decide_scaled(p, mode, air, energy, max_nodes);
+    peak = std::max(peak, g_peak_bytes.load() - base);
+    expanded = d.trace.expanded;
+    validated = d.plan.validated;
+    label = summary(d);
+    benchmark::DoNotOptimize(d);
+  }
+  st.counters["expanded"] = static_cast<double>(expanded);
+  st.counters["peak_heap_KiB"] = static_cast<double>(peak) / 1024.0;
+  st.counters["validated"] = validated ? 1 : 0;
+  if (label.size() > 60) label = label.substr(0, 57) + "...";
+  st.SetLabel(label);
+}
+
 void Scaling(benchmark::State& st) {
   const Problem p = make(scaled(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)),
                                 static_cast<int>(st.range(2))),
                          st.range(3) != 0);
-  planning::WorldAirspace air(p.world);
-  planning::PrognosticsEnergy energy(s1000());
-  for (auto _ : st) {
-    auto d = decide(p, planning::SearchMode::first, air, energy);
-    benchmark::DoNotOptimize(d);
-    st.counters["expanded"] = static_cast<double>(d.trace.expanded);
-  }
+  run_scaled(st, p, planning::SearchMode::first, 200000);
 }
+// One dimension at a time from 10 waypoints × 3 sites × 10 volumes, then the goal's corner.
 BENCHMARK(Scaling)
-    ->ArgsProduct({{10, 100, 1000}, {3, 30, 300}, {10, 1000, 10000}, {0, 1}})
+    ->ArgNames({"wp", "sites", "volumes", "lidar_bad"})
+    ->ArgsProduct({{10, 100, 1000}, {3}, {10}, {0, 1}})
+    ->ArgsProduct({{10}, {30, 300}, {10}, {0, 1}})
+    ->ArgsProduct({{10}, {3}, {100, 1000, 10000}, {0, 1}})
+    ->ArgsProduct({{1000}, {300}, {10000}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+
+// Best mode over 300 sites, divert: the node budget bounds how much is explored; the peak heap
+// should stay flat while `expanded` grows (the search keeps only the active path).
+void Budget(benchmark::State& st) {
+  static const Problem p = make(scaled(10, 300, 10), true);
+  run_scaled(st, p, planning::SearchMode::best, static_cast<std::size_t>(st.range(0)));
+}
+BENCHMARK(Budget)
+    ->ArgName("max_nodes")
+    ->Arg(10)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Arg(10000)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 
