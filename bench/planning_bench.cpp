@@ -5,10 +5,11 @@
 //     (model.fml.yaml, the world files + mission.plan, states/*.json, health/*.json, the
 //     validator as checker); 1,000 decisions per mode with median, p99 and max as counters;
 //   CaseStudy/{first,best}: the same decision on the miniature world of the tests;
-//   Scaling/W/S/V/divert: waypoints, landing sites, reserved volumes (one dimension at a time
+//   Scaling/W/S/V/lidar_bad: waypoints, landing sites, reserved volumes (one dimension at a time
 //     and the 1,000 × 300 × 10,000 corner), a healthy aircraft (follow the whole plan) and a
-//     LIDAR-BAD one (divert), with the peak heap in use during a decision;
-//   Budget/N: the same divert decision in best mode with a node budget of N, to show that the
+//     LIDAR-BAD one, with the peak heap in use during a decision;
+//   Budget/N: a LIDAR-BAD decision over 300 sites in best mode with a node budget of N, to show
+//   that the
 //     search's memory does not grow with the nodes it explores.
 #include <algorithm>
 #include <atomic>
@@ -20,6 +21,7 @@
 #include <vector>
 
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 
 #include "haven/core/file.hpp"
 #include "haven/fml/load.hpp"
@@ -32,32 +34,36 @@
 #include "haven/validation/validate.hpp"
 #include "haven/world/load.hpp"
 
-// Heap accounting for the peak-memory figures: bytes live now and the high-water mark since the
-// last reset. Sizes are tracked with a small header so operator delete knows what it frees.
+// Heap accounting for the peak-memory figures (Scaling, Budget): bytes live and the high-water
+// mark since the last reset, by malloc_usable_size. Off while the latency benchmarks run, so
+// their timings carry only one branch per allocation.
 namespace {
+bool g_counting = false;
 std::atomic<long long> g_live_bytes{0};
 std::atomic<long long> g_peak_bytes{0};
-constexpr std::size_t kHeader = alignof(std::max_align_t);
 
 void* counted_alloc(std::size_t n) {
-  void* raw = std::malloc(n + kHeader);
-  if (!raw) throw std::bad_alloc();
-  *static_cast<std::size_t*>(raw) = n;
-  const long long live =
-      g_live_bytes.fetch_add(static_cast<long long>(n)) + static_cast<long long>(n);
-  long long peak = g_peak_bytes.load(std::memory_order_relaxed);
-  while (live > peak && !g_peak_bytes.compare_exchange_weak(peak, live)) {
+  void* p = std::malloc(n ? n : 1);
+  if (!p) throw std::bad_alloc();
+  if (g_counting) {
+    const auto size = static_cast<long long>(malloc_usable_size(p));
+    const long long live = g_live_bytes.fetch_add(size) + size;
+    long long peak = g_peak_bytes.load(std::memory_order_relaxed);
+    while (live > peak && !g_peak_bytes.compare_exchange_weak(peak, live)) {
+    }
   }
-  return static_cast<char*>(raw) + kHeader;
+  return p;
 }
 void counted_free(void* p) noexcept {
   if (!p) return;
-  void* raw = static_cast<char*>(p) - kHeader;
-  g_live_bytes.fetch_sub(static_cast<long long>(*static_cast<std::size_t*>(raw)));
-  std::free(raw);
+  if (g_counting) g_live_bytes.fetch_sub(static_cast<long long>(malloc_usable_size(p)));
+  std::free(p);
 }
-// Resets the high-water mark to what is live now; returns that baseline.
+// Starts counting (live bytes relative to now) and resets the high-water mark; returns the
+// baseline. Blocks freed later that were allocated before are subtracted too, so the figure
+// is the peak of (allocated − freed) since the reset.
 long long reset_peak() {
+  g_counting = true;
   const long long live = g_live_bytes.load();
   g_peak_bytes.store(live);
   return live;
@@ -342,6 +348,7 @@ void run_scaled(benchmark::State& st, const Problem& p, planning::SearchMode mod
     const long long base = reset_peak();
     auto d = decide_scaled(p, mode, air, energy, max_nodes);
     peak = std::max(peak, g_peak_bytes.load() - base);
+    g_counting = false;
     expanded = d.trace.expanded;
     validated = d.plan.validated;
     label = summary(d);
@@ -370,7 +377,7 @@ BENCHMARK(Scaling)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 
-// Best mode over 300 sites, divert: the node budget bounds how much is explored; the peak heap
+// Best mode over 300 sites, LIDAR BAD: the node budget bounds how much is explored; the peak heap
 // should stay flat while `expanded` grows (the search keeps only the active path).
 void Budget(benchmark::State& st) {
   static const Problem p = make(scaled(10, 300, 10), true);
