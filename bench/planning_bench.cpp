@@ -8,7 +8,7 @@
 //   Scaling/W/S/V/lidar_bad: waypoints, landing sites, reserved volumes (one dimension at a time
 //     and the 1,000 × 300 × 10,000 corner), a healthy aircraft (follow the whole plan) and a
 //     LIDAR-BAD one, with the peak heap in use during a decision;
-//   Budget/N: a LIDAR-BAD decision over 300 sites in best mode with a node budget of N, to show
+//   Budget/N/lidar_bad: a decision over 300 sites in best mode with a node budget of N, to show
 //   that the
 //     search's memory does not grow with the nodes it explores.
 #include <algorithm>
@@ -310,7 +310,7 @@ world::WorldData scaled(int waypoints, int sites, int volumes) {
     w.name = "w" + std::to_string(i);
     const int row = i / 10, col = (row % 2) ? 9 - i % 10 : i % 10;
     w.position = f.to_latlon(col * 2.0, row * 2.0);
-    w.altitude = {12, core::AltitudeReference::agl};
+    w.altitude = {4, core::AltitudeReference::agl};
     w.speed_mps = 10;
     plan.waypoints.push_back(w);
   }
@@ -377,18 +377,18 @@ BENCHMARK(Scaling)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 
-// Best mode over 300 sites, LIDAR BAD: the node budget bounds how much is explored; the peak heap
-// should stay flat while `expanded` grows (the search keeps only the active path).
+// Best mode over 300 sites, healthy (follow the mission, many alternatives to rank) and LIDAR
+// BAD (divert): the node budget bounds how much is explored; the peak heap should stay flat
+// while `expanded` grows (the search keeps only the active path).
 void Budget(benchmark::State& st) {
-  static const Problem p = make(scaled(10, 300, 10), true);
-  run_scaled(st, p, planning::SearchMode::best, static_cast<std::size_t>(st.range(0)));
+  static const Problem healthy = make(scaled(10, 300, 10), false);
+  static const Problem lidar_bad = make(scaled(10, 300, 10), true);
+  run_scaled(st, st.range(1) ? lidar_bad : healthy, planning::SearchMode::best,
+             static_cast<std::size_t>(st.range(0)));
 }
 BENCHMARK(Budget)
-    ->ArgName("max_nodes")
-    ->Arg(10)
-    ->Arg(100)
-    ->Arg(1000)
-    ->Arg(10000)
+    ->ArgNames({"max_nodes", "lidar_bad"})
+    ->ArgsProduct({{10, 100, 1000, 10000}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 
