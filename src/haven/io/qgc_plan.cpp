@@ -145,8 +145,12 @@ class PlanReader {
                "expected SimpleItem or ComplexItem");
       return;
     }
-    auto frame = r_.number(item, "frame", true);
-    auto command = r_.number(item, "command", true);
+    // Plain values with a "given and in range" flag rather than optionals: g++ 12 at -O3 warns
+    // (maybe-uninitialized, a false positive) on an optional<double> read after reset().
+    const auto frame_in = r_.number(item, "frame", true);
+    const auto command_in = r_.number(item, "command", true);
+    double frame_value = frame_in.value_or(0), command_value = command_in.value_or(0);
+    bool frame_ok = frame_in.has_value(), command_ok = command_in.has_value();
     r_.boolean(item, "autoContinue", true);
     const JsonValue* params = r_.array(item, "params", true);
     if (params && params->items.size() != 7) {
@@ -162,17 +166,18 @@ class PlanReader {
     }
     // MAV_CMD and MAV_FRAME are 16-bit and 8-bit enums: anything else cannot be a command (and
     // must not reach the int conversion below).
-    if (command && !(*command >= 0 && *command <= 65535)) {
+    if (command_ok && !(command_value >= 0 && command_value <= 65535)) {
       r_.error(*item.find("command"),
-               fmt::format("command {} is not a MAV_CMD (0…65535)", *command));
-      command.reset();
+               fmt::format("command {} is not a MAV_CMD (0…65535)", command_value));
+      command_ok = false;
     }
-    if (frame && !(*frame >= 0 && *frame <= 255)) {
-      r_.error(*item.find("frame"), fmt::format("frame {} is not a MAV_FRAME (0…255)", *frame));
-      frame.reset();
+    if (frame_ok && !(frame_value >= 0 && frame_value <= 255)) {
+      r_.error(*item.find("frame"),
+               fmt::format("frame {} is not a MAV_FRAME (0…255)", frame_value));
+      frame_ok = false;
     }
-    if (!frame || !command || !params) return;
-    const int cmd = static_cast<int>(command.value_or(0));
+    if (!frame_ok || !command_ok || !params) return;
+    const int cmd = static_cast<int>(command_value);
     std::array<double, 7> p{};
     for (std::size_t i = 0; i < 7; ++i) {
       auto v = r_.as_number(params->items[i], fmt::format("params[{}]", i), true);
@@ -192,10 +197,10 @@ class PlanReader {
     w.command = to_command(cmd);
     if (cmd == 19 || cmd == 16) w.hold_s = std::isnan(p[0]) ? 0.0 : p[0];
     w.position = {p[4], p[5]};
-    const auto reference = frame_reference(static_cast<int>(*frame));
+    const auto reference = frame_reference(static_cast<int>(frame_value));
     if (!reference) {
       r_.error(*item.find("frame"),
-               fmt::format("frame {} has no altitude reference haven can use", *frame),
+               fmt::format("frame {} has no altitude reference haven can use", frame_value),
                "use 0 (AMSL), 3 (relative to home) or 10 (terrain)");
       return;
     }

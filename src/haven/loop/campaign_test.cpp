@@ -64,7 +64,7 @@ TEST(Campaign, ASmallCampaignHasNoValidatorViolationsAndShardsMergeIntoIt) {
   auto base = case_study();
   base.duration_s = 360;
   CampaignOptions options;
-  options.runs = 12;
+  options.runs = 50;
   options.seed = 20261213;
   options.jobs = 2;
   const auto whole = run_campaign(base, options);
@@ -79,7 +79,7 @@ TEST(Campaign, ASmallCampaignHasNoValidatorViolationsAndShardsMergeIntoIt) {
   std::vector<std::pair<std::size_t, std::string>> merged;
   for (std::size_t k = 0; k < 3; ++k) {
     CampaignOptions shard = options;
-    shard.jobs = 1;
+    shard.jobs = 2;
     shard.shard = {k, 3};
     for (const auto& r : run_campaign(base, shard).records)
       merged.emplace_back(r.run, to_json_line(r));
