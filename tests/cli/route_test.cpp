@@ -32,9 +32,10 @@ std::string slurp(const std::string& path) {
   return ss.str();
 }
 
-// Disabled: a known bug (issue 6 stays open) — with the box straight across the line, the
-// alternative around its other side is not returned (one route instead of two).
-TEST(RouteCli, DISABLED_GoesAroundTheNoFlyBoxAndOffersTheOtherSide) {
+// The box straight across the line: two ways around it, east and west. (Was a bug: Boost's
+// point_on_surface put the box's "interior" point on its edge after the ENU projection, which
+// turned the homotopy test off, so the second side was taken for the first.)
+TEST(RouteCli, GoesAroundTheNoFlyBoxAndOffersTheOtherSide) {
   TempDir dir;
   const std::string world = dir.write("world.geojson", kWorld);
   auto r = run_haven({"route", "--world", world, "--from", "36.999,-122.0", "--to", "37.001,-122.0",

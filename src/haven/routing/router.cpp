@@ -14,7 +14,6 @@
 #include <queue>
 #include <utility>
 
-#include <boost/geometry/algorithms/point_on_surface.hpp>
 #include <boost/geometry/geometries/multi_polygon.hpp>
 #include <boost/geometry/geometries/segment.hpp>
 #include <boost/geometry/index/rtree.hpp>
@@ -175,6 +174,7 @@ struct Shape {
   std::uint32_t v_end = 0;
   Point inner{0, 0};  // a point strictly inside (winding-number homotopy test)
   bool has_inner = false;
+  std::vector<Point> hole_inners;  // inclusion parts: a point strictly inside each hole
 };
 
 }  // namespace
@@ -454,14 +454,8 @@ bool Router::Impl::same_homotopy(const std::vector<Point>& a, const std::vector<
     if (shapes[i].has_inner && winding(loop, shapes[i].inner) != 0) return false;
   // Obstacles inside the inclusion area (its holes) count as well.
   for (std::size_t i = keep_out_count; i < shapes.size(); ++i)
-    for (const auto& ring : shapes[i].polygon.inners()) {
-      Polygon hole;
-      hole.outer().assign(ring.begin(), ring.end());
-      bg::correct(hole);
-      Point inner(0, 0);
-      bg::point_on_surface(hole, inner);
+    for (const Point& inner : shapes[i].hole_inners)
       if (winding(loop, inner) != 0) return false;
-    }
   return true;
 }
 
@@ -513,13 +507,10 @@ core::Result<Router> Router::build(const Scene& scene, const RouterOptions& opti
     shape.polygon = std::move(grown);
     if (!shape.polygon.outer().empty()) {
       bg::envelope(shape.polygon, shape.box);
-      try {
-        Point inner(0, 0);
-        bg::point_on_surface(shape.polygon, inner);
-        shape.inner = inner;
-        shape.has_inner = detail::strictly_inside(inner, shape.polygon);
-      } catch (const std::exception&) {
-        shape.has_inner = false;
+      // A keep-out without an interior point has no area: nothing can wind around it.
+      if (const auto inner = detail::interior_point(shape.polygon)) {
+        shape.inner = *inner;
+        shape.has_inner = true;
       }
       values.emplace_back(shape.box, static_cast<std::uint32_t>(i));
     }
@@ -553,6 +544,9 @@ core::Result<Router> Router::build(const Scene& scene, const RouterOptions& opti
       shape.polygon = std::move(part);
       shape.inclusion = true;
       bg::envelope(shape.polygon, shape.box);
+      for (const auto& ring : shape.polygon.inners())
+        if (const auto inner = detail::interior_point_of_ring(ring))
+          shape.hole_inners.push_back(*inner);
       impl->shapes.push_back(std::move(shape));
     }
   }

@@ -7,9 +7,12 @@
 #include <boost/geometry/algorithms/point_on_surface.hpp>
 #include <boost/geometry/geometries/linestring.hpp>
 #include <boost/geometry/geometries/multi_linestring.hpp>
+#include <boost/geometry/geometries/segment.hpp>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
+
+#include "haven/routing/detail/geometry.hpp"
 
 namespace haven::routing {
 namespace {
@@ -17,6 +20,7 @@ namespace {
 using ::testing::HasSubstr;
 using Linestring = bg::model::linestring<Point>;
 using MultiLinestring = bg::model::multi_linestring<Linestring>;
+using Segment = bg::model::segment<Point>;
 
 Polygon box_polygon(double x0, double y0, double x1, double y1) {
   Polygon p;
@@ -191,6 +195,33 @@ TEST(Router, AlternativesPassTheObstacleOnTheOtherSide) {
   EXPECT_NEAR(r.routes[0].length_m, r.routes[1].length_m, 1e-9);
   EXPECT_LT(r.routes[0].points[1].y() * r.routes[1].points[1].y(), 0.0);
   EXPECT_FALSE(homotopic(r.routes[0].points, r.routes[1].points, router.grown_keep_outs()));
+}
+
+TEST(Router, AlternativesPassANearlyAxisAlignedBoxOnTheOtherSide) {
+  // The ENU projection of a 0.001 x 0.0004 degree box at 37 N (the `haven route` CLI case): its
+  // edges are micro-radians off the axes. Boost's point_on_surface put the "interior" point of
+  // such a polygon on its boundary, which switched the homotopy test off and dropped the way
+  // around the other side.
+  Polygon box;
+  for (auto [x, y] :
+       std::vector<std::pair<double, double>>{{-44.505952431015999, -22.195411202791483},
+                                              {44.505952430872725, -22.19541120300795},
+                                              {44.505719296534927, 22.195645689437349},
+                                              {-44.505719296400073, 22.195645689252089},
+                                              {-44.505952431015999, -22.195411202791483}})
+    bg::append(box.outer(), Point(x, y));
+  bg::correct(box);
+  Scene scene;
+  scene.keep_outs.push_back({"block", box});
+  for (const double margin : {0.0, 5.0}) {
+    const Router router = make(scene, margin);
+    const RouteResult r = router.route(Point(0, -110.98), Point(0, 110.98), 1);
+    ASSERT_EQ(r.status, RouteStatus::found);
+    ASSERT_EQ(r.routes.size(), 2u) << "margin " << margin;
+    EXPECT_LT(r.routes[0].points[1].x() * r.routes[1].points[1].x(), 0.0);
+    EXPECT_NEAR(r.routes[0].length_m, r.routes[1].length_m, 1e-3);
+    EXPECT_FALSE(homotopic(r.routes[0].points, r.routes[1].points, router.grown_keep_outs()));
+  }
 }
 
 TEST(Router, AGoalInsideAKeepOutHasNoRouteAndTheReasonNamesIt) {
@@ -450,6 +481,135 @@ RC_GTEST_PROP(Router, AStartInsideAlwaysLeavesStraightToTheNearestFreeBoundaryPo
   const double exit_d = bg::distance(route.points[0], route.points[1]);
   const Linestring outline(grown.outer().begin(), grown.outer().end());
   RC_ASSERT(std::abs(exit_d - bg::distance(s, outline)) <= 1e-9);
+}
+
+// --- one convex obstacle across the line: the alternative passes it on the other side ---------
+// A convex polygon (clockwise ring): k points at sorted random angles on a circle, or a rectangle
+// turned by an angle that is often tiny (a latitude/longitude box after the ENU projection).
+Polygon random_convex(double r) {
+  Polygon p;
+  if (*rc::gen::arbitrary<bool>()) {
+    const double w = r * *rc::gen::inRange(2, 11) / 10.0, h = r * *rc::gen::inRange(2, 11) / 10.0;
+    const double turn = *rc::gen::arbitrary<bool>() ? *rc::gen::inRange(-1000, 1000) * 1e-8
+                                                    : *rc::gen::inRange(0, 3600) * M_PI / 1800.0;
+    for (auto [x, y] : std::vector<std::pair<double, double>>{{-w, -h}, {-w, h}, {w, h}, {w, -h}})
+      bg::append(p.outer(), Point(x * std::cos(turn) - y * std::sin(turn),
+                                  x * std::sin(turn) + y * std::cos(turn)));
+  } else {
+    const int k = *rc::gen::inRange(3, 12);
+    std::vector<int> tenths;
+    for (int i = 0; i < k; ++i) tenths.push_back(*rc::gen::inRange(0, 3600));
+    std::sort(tenths.begin(), tenths.end());
+    tenths.erase(std::unique(tenths.begin(), tenths.end()), tenths.end());
+    for (int a : tenths)
+      bg::append(p.outer(),
+                 Point(r * std::cos(a * M_PI / 1800.0), r * std::sin(a * M_PI / 1800.0)));
+  }
+  if (!p.outer().empty()) bg::append(p.outer(), p.outer().front());
+  bg::correct(p);
+  return p;
+}
+
+// Plain Cyrus-Beck clipping: does segment pq meet the interior of the convex polygon shrunk by
+// eps? (Shares nothing with the router's crossing-parameter predicate or with Boost.)
+bool plain_enters_convex(const Point& p, const Point& q, const Polygon& convex, double eps) {
+  const auto& ring = convex.outer();  // clockwise: the interior is on the right of each edge
+  double lo = 0.0, hi = 1.0;
+  const double dx = q.x() - p.x(), dy = q.y() - p.y();
+  for (std::size_t i = 0; i + 1 < ring.size(); ++i) {
+    const double ex = ring[i + 1].x() - ring[i].x(), ey = ring[i + 1].y() - ring[i].y();
+    const double len = std::hypot(ex, ey);
+    if (len == 0) continue;
+    // Inside the shrunk half-plane: f0 + t * df < 0.
+    const double f0 = (ex * (p.y() - ring[i].y()) - ey * (p.x() - ring[i].x())) / len + eps;
+    const double df = (ex * dy - ey * dx) / len;
+    if (df == 0) {
+      if (f0 >= 0) return false;
+      continue;
+    }
+    const double t = -f0 / df;
+    if (df > 0)
+      hi = std::min(hi, t);
+    else
+      lo = std::max(lo, t);
+  }
+  return lo < hi;
+}
+
+// Which side of the chord s -> g a route runs on: +1 left, -1 right, 0 when it crosses the chord
+// or runs along it. Tolerance: a micrometre per 100 m.
+int side_of_chord(const std::vector<Point>& route, const Point& s, const Point& g) {
+  const double gx = g.x() - s.x(), gy = g.y() - s.y();
+  const double len = std::hypot(gx, gy);
+  bool left = false, right = false;
+  for (const Point& p : route) {
+    const double d = (gx * (p.y() - s.y()) - gy * (p.x() - s.x())) / len;  // signed distance
+    if (d > 1e-6) left = true;
+    if (d < -1e-6) right = true;
+  }
+  return left == right ? 0 : left ? 1 : -1;
+}
+
+// The homotopy test needs a point strictly inside every keep-out, for any shape, turned by any
+// angle (Boost's point_on_surface gave one on the edge of a slightly turned box).
+RC_GTEST_PROP(Router, InteriorPointsAreStrictlyInside, ()) {
+  const bool star = *rc::gen::arbitrary<bool>();
+  const Polygon polygon = star ? random_star(0, 0, *rc::gen::inRange(1, 50), false)
+                               : random_convex(*rc::gen::inRange(1, 50));
+  RC_PRE(std::abs(bg::area(polygon)) > 1e-3 && bg::is_valid(polygon));
+  const auto inner = detail::interior_point(polygon);
+  RC_ASSERT(inner.has_value());
+  RC_ASSERT(bg::within(*inner, polygon));
+  RC_ASSERT(distance_to_rings(*inner, polygon) > 1e-6);
+}
+
+RC_GTEST_PROP(Router, WithOneConvexObstacleInTheWayTheSecondRoutePassesItOnTheOtherSide, ()) {
+  const double r = *rc::gen::inRange(5, 41);
+  const Polygon obstacle = random_convex(r);
+  RC_PRE(std::abs(bg::area(obstacle)) > 1.0);
+  const double margin = *rc::gen::inRange(0, 3) == 0 ? 0.0 : *rc::gen::inRange(0, 51) / 10.0;
+  Scene scene;
+  scene.keep_outs.push_back({"obstacle", obstacle});
+  auto built = Router::build(scene, RouterOptions{.margin_m = margin});
+  RC_ASSERT(built.has_value());
+  const Router& router = *built;
+
+  // The chord s -> g passes near the vertex mean (inside a convex polygon), far enough from the
+  // obstacle at both ends to be outside its grown shape.
+  Point c(0, 0);
+  const auto& ring = obstacle.outer();
+  for (std::size_t i = 0; i + 1 < ring.size(); ++i)
+    c = Point(c.x() + ring[i].x() / (ring.size() - 1), c.y() + ring[i].y() / (ring.size() - 1));
+  const double clearance =
+      bg::distance(c, Linestring(obstacle.outer().begin(), obstacle.outer().end()));
+  const double heading = *rc::gen::inRange(0, 3600) * M_PI / 1800.0;
+  const double ux = std::cos(heading), uy = std::sin(heading);
+  const double offset = clearance * *rc::gen::inRange(-50, 51) / 100.0;
+  const double reach = 2 * r + 1.1 * margin + *rc::gen::inRange(1, 61);
+  const Point mid(c.x() - uy * offset, c.y() + ux * offset);
+  const Point s(mid.x() - reach * ux, mid.y() - reach * uy);
+  const Point g(mid.x() + reach * ux, mid.y() + reach * uy);
+  RC_PRE(plain_enters_convex(s, g, obstacle, 1e-6));
+
+  const std::size_t k = *rc::gen::inRange<std::size_t>(2, 5);
+  const RouteResult result = router.route(s, g, k);
+  RC_ASSERT(result.status == RouteStatus::found);
+  // One convex obstacle: exactly two ways around it (a path winding round it more is longer
+  // than either and never a shortest path in its class through the visibility graph).
+  RC_ASSERT(result.routes.size() == 2u);
+  const int side0 = side_of_chord(result.routes[0].points, s, g);
+  const int side1 = side_of_chord(result.routes[1].points, s, g);
+  RC_ASSERT(side0 != 0);
+  RC_ASSERT(side1 == -side0);
+  RC_ASSERT(result.routes[1].length_m >= result.routes[0].length_m - 1e-9);
+  for (const Route& route : result.routes)
+    for (std::size_t i = 0; i + 1 < route.points.size(); ++i) {
+      const Point& a = route.points[i];
+      const Point& b = route.points[i + 1];
+      RC_ASSERT(!plain_enters_convex(a, b, obstacle, 1e-6));
+      RC_ASSERT(!oracle_enters(a, b, router.grown_keep_outs()[0]));
+      RC_ASSERT(bg::distance(Segment(a, b), obstacle) >= margin - 1e-6);
+    }
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "haven/routing/detail/geometry.hpp"
 
+#include <utility>
+
 namespace haven::routing::detail {
 
 Point closest_on_segment(const Point& p, const Point& a, const Point& b) {
@@ -112,6 +114,47 @@ bool segment_enters_interior(const Point& a, const Point& b, const Polygon& poly
     if (strictly_inside(m, polygon)) return true;
   }
   return false;
+}
+
+std::optional<Point> interior_point(const Polygon& polygon) {
+  std::vector<double> ys;
+  auto collect = [&](const auto& ring) {
+    for (const Point& p : ring) ys.push_back(p.y());
+  };
+  collect(polygon.outer());
+  for (const auto& ring : polygon.inners()) collect(ring);
+  std::sort(ys.begin(), ys.end());
+  ys.erase(std::unique(ys.begin(), ys.end()), ys.end());
+  if (ys.size() < 2) return std::nullopt;
+  // Scan lines halfway between consecutive vertex heights cross edges transversally, never at a
+  // vertex; along each, the crossings pair up into inside spans (even-odd, so holes are out).
+  // The widest gaps first; a few dozen lines are plenty for the router's polygons.
+  std::vector<std::pair<double, double>> lines;  // (gap height, y)
+  for (std::size_t i = 0; i + 1 < ys.size(); ++i)
+    lines.emplace_back(ys[i + 1] - ys[i], 0.5 * (ys[i] + ys[i + 1]));
+  std::stable_sort(lines.begin(), lines.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  if (lines.size() > 32) lines.resize(32);
+  std::optional<Point> best;
+  double best_clearance = kEpsM;
+  std::vector<double> xs;
+  for (const auto& [gap, y] : lines) {
+    xs.clear();
+    for_each_edge<void>(polygon, [&](const Point& a, const Point& b) {
+      if ((a.y() > y) != (b.y() > y))
+        xs.push_back(a.x() + (y - a.y()) * (b.x() - a.x()) / (b.y() - a.y()));
+    });
+    std::sort(xs.begin(), xs.end());
+    for (std::size_t k = 0; k + 1 < xs.size(); k += 2) {
+      const Point m(0.5 * (xs[k] + xs[k + 1]), y);
+      if (!inside_raw(m, polygon)) continue;
+      if (const double c = distance_to_boundary(m, polygon); c > best_clearance) {
+        best_clearance = c;
+        best = m;
+      }
+    }
+  }
+  return best;
 }
 
 }  // namespace haven::routing::detail

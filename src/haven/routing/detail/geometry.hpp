@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "haven/routing/router.hpp"
@@ -64,5 +65,19 @@ bool strictly_inside(const Point& p, const Polygon& polygon);
 // Inside or within kEpsM of the boundary.
 bool inside_or_on(const Point& p, const Polygon& polygon);
 bool segment_enters_interior(const Point& a, const Point& b, const Polygon& polygon);
+
+// A point strictly inside the polygon (holes excluded), as far from the boundary as a few
+// horizontal scan lines find; nullopt when the polygon has no interior. Boost's
+// `point_on_surface` returned a point ON the boundary for a box whose edges are a few
+// micro-radians off the axes (every world polygon after the ENU projection), which silently
+// turned off the homotopy test of alternatives (issue 6, RouteCli "other side" bug).
+std::optional<Point> interior_point(const Polygon& polygon);
+// The same for the region inside one ring (e.g. a hole of an inclusion area).
+template <typename Ring>
+std::optional<Point> interior_point_of_ring(const Ring& ring) {
+  Polygon polygon;
+  polygon.outer().assign(ring.begin(), ring.end());
+  return interior_point(polygon);
+}
 
 }  // namespace haven::routing::detail
