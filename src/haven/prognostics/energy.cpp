@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace haven::prognostics {
@@ -12,6 +13,13 @@ constexpr double kSecondsPerHour = 3600.0;
 constexpr int kBisectionSteps = 48;
 // The cell form's RK4 step is halved near the no-solution boundary down to this, then it stops.
 constexpr double kMinStepS = 1e-3;
+// The piecewise cell integration's longest step, in SoC: the rate changes by a few per cent at
+// most over it, so one RK4 step is accurate to ~1e-10.
+constexpr double kMaxStepSoc = 0.05;
+// ... and over which |dSoC/dt| changes by at most this fraction (near the collapse and on steep
+// pieces at high C-rates the SoC cap alone let RK4 drift by 1e-5).
+constexpr double kMaxRateChange = 0.05;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -99,6 +107,34 @@ Battery::Battery(const BatteryParams& params) : form_(params.form) {
   const double rated_h = pack.peukert_rated_hours > 0.0 ? pack.peukert_rated_hours : 1.0;
   peukert_reference_a_ = pack.cell_capacity_ah * pack.parallel / rated_h;
   if (peukert_reference_a_ <= 0.0) peukert_reference_a_ = 1.0;
+  if (ocv_.size() < 2) return;
+  pieces_.reserve(ocv_.size() - 1);
+  for (std::size_t i = 0; i + 1 < ocv_.size(); ++i) {
+    const double ds = ocv_[i + 1].soc_fraction - ocv_[i].soc_fraction;
+    const double dv = ocv_[i + 1].voltage_v - ocv_[i].voltage_v;
+    pieces_.push_back({ocv_[i].soc_fraction, ocv_[i].voltage_v, ds > 0.0 ? dv / ds : 0.0});
+  }
+  const double span = ocv_.back().soc_fraction - ocv_.front().soc_fraction;
+  if (!(span > 0.0)) return;
+  const std::size_t cells = 8 * pieces_.size();
+  grid_scale_ = static_cast<double>(cells) / span;
+  grid_.resize(cells);
+  std::uint32_t piece = 0;
+  for (std::size_t j = 0; j < cells; ++j) {
+    const double left = ocv_.front().soc_fraction + static_cast<double>(j) / grid_scale_;
+    while (piece + 1 < pieces_.size() && left >= pieces_[piece + 1].soc0) ++piece;
+    grid_[j] = piece;
+  }
+}
+
+std::size_t Battery::piece_index(double s) const {
+  // The grid cell's piece starts at or before its left edge; walk up (rarely more than one step)
+  // and, against rounding of the edge, down.
+  const double x = (s - ocv_.front().soc_fraction) * grid_scale_;
+  std::size_t i = grid_[std::min(grid_.size() - 1, static_cast<std::size_t>(std::max(x, 0.0)))];
+  while (i + 1 < pieces_.size() && s >= pieces_[i + 1].soc0) ++i;
+  while (i > 0 && s < pieces_[i].soc0) --i;
+  return i;
 }
 
 double Battery::ocv_v(double soc_fraction) const {
@@ -107,13 +143,45 @@ double Battery::ocv_v(double soc_fraction) const {
     return p_.v_l_v - std::exp(log_lambda_gamma_ * s) - p_.mu_v * std::exp(-p_.beta * std::sqrt(s));
   if (ocv_.empty()) return 0.0;
   if (s <= ocv_.front().soc_fraction) return ocv_.front().voltage_v;
-  if (s >= ocv_.back().soc_fraction) return ocv_.back().voltage_v;
-  const auto it = std::upper_bound(ocv_.begin(), ocv_.end(), s,
-                                   [](double x, const OcvPoint& p) { return x < p.soc_fraction; });
-  const OcvPoint& hi = *it;
-  const OcvPoint& lo = *(it - 1);
-  const double w = (s - lo.soc_fraction) / (hi.soc_fraction - lo.soc_fraction);
-  return lo.voltage_v + w * (hi.voltage_v - lo.voltage_v);
+  if (s >= ocv_.back().soc_fraction || grid_.empty()) return ocv_.back().voltage_v;
+  const OcvPiece& piece = pieces_[piece_index(s)];
+  return piece.v0 + piece.slope * (s - piece.soc0);
+}
+
+double Battery::ocv_floor_soc(double soc_fraction) const {
+  if (form_ == BatteryForm::parametric || ocv_.empty() || !(soc_fraction > 0.0)) return 0.0;
+  const double s = std::min(soc_fraction, 1.0);
+  if (s <= ocv_.front().soc_fraction) return 0.0;
+  if (s > ocv_.back().soc_fraction) return ocv_.back().soc_fraction;
+  if (grid_.empty()) return ocv_.front().soc_fraction > 0.0 ? ocv_.front().soc_fraction : 0.0;
+  // The piece holding s (the last one for s at the top of the table); its start, unless s is
+  // that very breakpoint, then the start of the piece below.
+  const std::size_t i = s >= ocv_.back().soc_fraction ? pieces_.size() - 1 : piece_index(s);
+  if (pieces_[i].soc0 < s) return std::max(pieces_[i].soc0, 0.0);
+  return i > 0 ? std::max(pieces_[i - 1].soc0, 0.0) : 0.0;
+}
+
+double Battery::soc_at_ocv(double voltage_v) const {
+  if (form_ == BatteryForm::parametric) {
+    if (ocv_v(0.0) >= voltage_v) return 0.0;
+    if (ocv_v(1.0) < voltage_v) return std::numeric_limits<double>::infinity();
+    double lo = 0.0, hi = 1.0;  // ocv(lo) < v <= ocv(hi); V_oc is increasing in SoC
+    while (hi - lo > 1e-15) {
+      const double mid = 0.5 * (lo + hi);
+      (ocv_v(mid) >= voltage_v ? hi : lo) = mid;
+    }
+    return hi;
+  }
+  if (ocv_.empty() || ocv_.front().voltage_v >= voltage_v) return 0.0;
+  if (ocv_.back().voltage_v < voltage_v) return std::numeric_limits<double>::infinity();
+  // The first table point at or above the voltage; the crossing is on the piece before it.
+  const auto it = std::lower_bound(ocv_.begin(), ocv_.end(), voltage_v,
+                                   [](const OcvPoint& p, double v) { return p.voltage_v < v; });
+  const std::size_t k = static_cast<std::size_t>(it - ocv_.begin());  // >= 1
+  const OcvPiece& piece = pieces_[k - 1];
+  const double soc =
+      piece.slope > 0.0 ? piece.soc0 + (voltage_v - piece.v0) / piece.slope : ocv_[k].soc_fraction;
+  return std::clamp(soc, piece.soc0, ocv_[k].soc_fraction);
 }
 
 std::optional<double> Battery::current_a(double soc_fraction, double power_w,
@@ -246,6 +314,96 @@ class Run {
     return battery_.soc_rate_per_s(power_w_, p.current_a, factors_);
   }
 
+  // The SoC at which `kind` starts to hold as the SoC falls: every event is a threshold on the
+  // open-circuit voltage, and V_oc is monotone in SoC, so this is the OCV table inverted.
+  // With R P = c / 4: the pack delivers P while V_oc >= 2 sqrt(R P); the loaded voltage is
+  // V = (V_oc + sqrt(V_oc^2 - 4 R P)) / 2, so V < V_min iff V_oc < V_min + R P / V_min (when
+  // V_min > sqrt(R P), else only at the collapse); the current is P / V, so I > I_max iff
+  // V_oc < P / I_max + R I_max (when I_max < sqrt(P / R), else only at the collapse).
+  double threshold_soc(EventKind kind) const {
+    if (kind == EventKind::reserve) return limits_.reserve_soc_fraction;
+    if (kind == EventKind::depleted) return 0.0;
+    const double r = battery_.resistance_ohm(factors_);
+    const double p = std::max(power_w_, 0.0);
+    const double rp = r * p;
+    const double collapse_v = 2.0 * std::sqrt(rp);
+    double v = collapse_v;
+    if (kind == EventKind::voltage_cutoff) {
+      const double v_min = limits_.min_voltage_v;
+      if (v_min > 0.0 && v_min * v_min > rp) v = v_min + rp / v_min;
+    } else if (kind == EventKind::current_limit) {
+      const double i_max = limits_.max_current_a;
+      if (i_max > 0.0 && std::isfinite(i_max) && r * i_max * i_max < p) v = p / i_max + r * i_max;
+    }
+    return battery_.soc_at_ocv(v);
+  }
+
+  // The longest SoC step over which the rate changes by at most kMaxRateChange: with
+  // I = 2P / (u + w), w = sqrt(u^2 - 4 R P), u = V_oc, one has d ln I / du = -1 / w exactly, so
+  // d ln |rate| / dSoC = k m / w (Peukert exponent k, piece slope m), largest at the piece's
+  // low end (at the current point when the pack collapses inside the piece).
+  double max_step_soc(double lo, double hi, const Point& lo_point, bool at_top = false) const {
+    if (!(hi > lo)) return kMaxStepSoc;
+    const double u_lo = battery_.ocv_v(lo), u_hi = battery_.ocv_v(hi);
+    const double slope = (u_hi - u_lo) / (hi - lo);
+    if (!(slope > 0.0)) return kMaxStepSoc;
+    const double c = 4.0 * battery_.resistance_ohm(factors_) * std::max(power_w_, 0.0);
+    const double u = lo_point.solved && !at_top ? u_lo : u_hi;
+    const double w = std::sqrt(std::max(u * u - c, 0.0));
+    const double k = std::max(battery_.peukert_exponent(), 1.0);
+    // Near the collapse (w << u) the log-derivative itself changes fast: also keep the change
+    // of w, u m dSoC / w, within the same fraction of w.
+    return std::min({kMaxStepSoc, kMaxRateChange * w / (k * slope),
+                     kMaxRateChange * w * w / (std::max(u, 1e-300) * slope)});
+  }
+
+  // Time to fall from SoC `hi` to `lo` (lo <= hi, both in one OCV piece, where the pack still
+  // delivers the power), s: the integral of dt/dSoC = -1 / rate by 3-point Gauss-Legendre.
+  // dt/dSoC is smooth in SoC inside a piece except near the collapse, where the current has a
+  // square-root singularity in V_oc; there the integral is taken over w = sqrt(V_oc^2 - 4 R P),
+  // in which it is smooth.
+  double time_between(double lo, double hi) const {
+    if (!(hi > lo)) return 0.0;
+    constexpr double kNode = 0.7745966692414834;  // sqrt(3/5)
+    constexpr double kW0 = 8.0 / 9.0, kW1 = 5.0 / 9.0;
+    // Composite: as many panels as RK4 steps would take over [lo, hi], so that each panel's
+    // integrand changes by at most kMaxRateChange (then 3-point Gauss is good to ~1e-10).
+    auto gauss = [&](double a, double b, std::size_t panels, auto&& f) {
+      const double width = (b - a) / static_cast<double>(panels);
+      double sum = 0.0;
+      for (std::size_t k = 0; k < panels; ++k) {
+        const double mid = a + (static_cast<double>(k) + 0.5) * width, half = 0.5 * width;
+        sum += half * (kW0 * f(mid) + kW1 * (f(mid - kNode * half) + f(mid + kNode * half)));
+      }
+      return sum;
+    };
+    auto panels_for = [&](double step_soc) {
+      return static_cast<std::size_t>(std::clamp(std::ceil((hi - lo) / step_soc), 1.0, 64.0));
+    };
+    const double u_lo = battery_.ocv_v(lo), u_hi = battery_.ocv_v(hi);
+    const double c = 4.0 * battery_.resistance_ohm(factors_) * std::max(power_w_, 0.0);
+    const double slope = (u_hi - u_lo) / (hi - lo);
+    const double d_lo = u_lo * u_lo - c;
+    if (slope > 0.0 && c > 0.0 && d_lo < 0.1 * u_lo * u_lo) {
+      const double w_lo = std::sqrt(std::max(d_lo, 0.0));
+      const double w_hi = std::sqrt(std::max(u_hi * u_hi - c, 0.0));
+      // In w the integrand is smooth down to w = 0; its variation is that at the top.
+      Point top = at(hi);
+      const std::size_t panels = panels_for(max_step_soc(lo, hi, top, /*at_top=*/true));
+      return gauss(w_lo, w_hi, panels, [&](double w) {
+        const double u = std::sqrt(w * w + c);
+        const double i = 2.0 * std::max(power_w_, 0.0) / (u + w);
+        const double r = battery_.soc_rate_per_s(power_w_, i, factors_);
+        return r < 0.0 ? w / (u * slope) / -r : 0.0;  // dSoC/dw / |dSoC/dt|
+      });
+    }
+    const std::size_t panels = panels_for(max_step_soc(lo, hi, at(lo)));
+    return gauss(lo, hi, panels, [&](double soc) {
+      const double r = rate(at(soc));
+      return r < 0.0 ? 1.0 / -r : 0.0;
+    });
+  }
+
  private:
   const Battery& battery_;
   BatteryFactors factors_;
@@ -261,6 +419,7 @@ Prediction Predictor::predict(std::span<const Segment> segments, double start_so
   Prediction out;
   const BatteryFactors factors = perturbation.battery;
   const bool exact = battery_.form() == BatteryForm::parametric;
+  const bool piecewise = !exact && options.cell_integration == CellIntegration::piecewise;
   const double max_step_s = options.max_step_s > 0.0 ? options.max_step_s : 10.0;
   const double sample_dt_s = options.sample_dt_s > 0.0 ? options.sample_dt_s : 1.0;
 
@@ -307,7 +466,8 @@ Prediction Predictor::predict(std::span<const Segment> segments, double start_so
     }
     const double end_s = t_s + duration_s;
     double next_sample_s = trace ? (std::floor(t_s / sample_dt_s) + 1.0) * sample_dt_s : end_s;
-    double h_try = max_step_s;
+    const double h_full = piecewise ? kInfinity : max_step_s;
+    double h_try = h_full;
     while (t_s < end_s && !stopped) {
       double target_s = exact ? end_s : std::min(end_s, t_s + h_try);
       if (trace) target_s = std::min(target_s, next_sample_s);
@@ -318,8 +478,61 @@ Prediction Predictor::predict(std::span<const Segment> segments, double start_so
       }
       // Advance the SoC over h: exact for the parametric form (constant rate), RK4 for cells.
       double soc_b = 0.0;
+      std::optional<Point> collapse_point;  // piecewise: the step ends where the pack collapses
       if (exact) {
         soc_b = soc + run.rate(a) * h;
+      } else if (piecewise) {
+        // Within one OCV piece only: the floor is the breakpoint below, or the SoC at which the
+        // pack collapses when that comes first.
+        const double k1 = run.rate(a);
+        double floor_soc = battery_.ocv_floor_soc(soc);
+        const Point floor_point = run.at(floor_soc);
+        const bool collapses = !floor_point.solved;
+        if (collapses)
+          floor_soc = std::clamp(run.threshold_soc(EventKind::no_solution), floor_soc, soc);
+        bool reaches = false;
+        if (soc > 0.0 && k1 < 0.0) {
+          // |dSoC/dt| grows as the SoC falls, so gap / |rate at the floor| is a lower bound of
+          // the time to the floor: most steps need no quadrature to know they stay inside.
+          const double gap = soc - floor_soc;
+          if (collapses || h * -run.rate(floor_point) >= gap) {
+            const double reach_s = run.time_between(floor_soc, soc);
+            if (reach_s <= h) {
+              reaches = true;
+              h = reach_s;
+              target_s = t_s + h;
+              soc_b = floor_soc;
+              if (collapses) {
+                // Just past the threshold (what `at` gives below it), so the events hold here.
+                Point x{.soc = floor_soc};
+                x.voltage_v = 0.5 * battery_.ocv_v(floor_soc);
+                x.current_a = x.voltage_v > 0.0 ? power_w / x.voltage_v : 0.0;
+                collapse_point = x;
+              }
+            }
+          }
+        }
+        if (!reaches) {
+          if (k1 < 0.0) h = std::min(h, run.max_step_soc(floor_soc, soc, floor_point) / -k1);
+          target_s = t_s + h;
+          auto stage = [&](double x) { return run.at(std::clamp(x, floor_soc, soc)); };
+          const Point k2p = stage(soc + 0.5 * h * k1);
+          const double k2 = run.rate(k2p);
+          const Point k3p = stage(soc + 0.5 * h * k2);
+          const double k3 = run.rate(k3p);
+          const Point k4p = stage(soc + h * k3);
+          const double k4 = run.rate(k4p);
+          if (!k2p.solved || !k3p.solved || !k4p.solved) {
+            if (h > kMinStepS) {
+              h_try = 0.5 * h;
+              continue;
+            }
+            soc_b = soc + k1 * h;
+          } else {
+            soc_b = soc + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0;
+          }
+          soc_b = std::max(soc_b, floor_soc);
+        }
       } else {
         const Point k1p = a;
         const double k1 = run.rate(k1p);
@@ -343,16 +556,22 @@ Prediction Predictor::predict(std::span<const Segment> segments, double start_so
       soc_b = std::min(soc_b, soc);
       const double raw_b = soc_b;  // unclamped, for the time of a crossing
       if (soc_b < 0.0) soc_b = 0.0;
-      Point b = run.at(soc_b);
+      Point b = collapse_point ? *collapse_point : run.at(soc_b);
       // Events inside the step: find the SoC of each crossing, then its time (linear in the
-      // step: exact for the parametric form).
+      // step: exact for the parametric form; piecewise: closed-form SoC, time by quadrature).
       double stop_s = target_s;
       Point stop_point = b;
       for (EventKind kind : kKinds) {
         if (out.events[static_cast<std::size_t>(kind)] || !run.holds(kind, b)) continue;
-        const double soc_x = kind == EventKind::depleted ? 0.0 : run.boundary(kind, soc_b, soc);
-        const double w = soc > raw_b ? (soc - soc_x) / (soc - raw_b) : 1.0;
-        const double when_s = t_s + std::clamp(w, 0.0, 1.0) * h;
+        double soc_x = 0.0, when_s = 0.0;
+        if (piecewise) {
+          soc_x = std::clamp(run.threshold_soc(kind), soc_b, soc);
+          when_s = t_s + std::clamp(run.time_between(soc_x, soc), 0.0, h);
+        } else {
+          soc_x = kind == EventKind::depleted ? 0.0 : run.boundary(kind, soc_b, soc);
+          const double w = soc > raw_b ? (soc - soc_x) / (soc - raw_b) : 1.0;
+          when_s = t_s + std::clamp(w, 0.0, 1.0) * h;
+        }
         const Point x = run.at(soc_x);
         record(kind, when_s, index, x);
         if (kind == EventKind::no_solution) {
@@ -370,7 +589,7 @@ Prediction Predictor::predict(std::span<const Segment> segments, double start_so
         sample(t_s, a, power_w);
         if (t_s >= next_sample_s) next_sample_s += sample_dt_s;
       }
-      h_try = max_step_s;
+      h_try = h_full;
     }
     last = a;
   }

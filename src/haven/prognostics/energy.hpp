@@ -17,7 +17,8 @@
 //   no real root is the `no_solution` event and ends the prediction.
 // - Integration: the parametric form is exact per segment (SoC is linear in time at constant
 //   power, and every event is a threshold on V_oc, monotone in SoC, found by bisection only when
-//   it happens). The cell form uses classical RK4 with steps of at most `max_step_s`.
+//   it happens). The cell form integrates piecewise per OCV piece by default (see
+//   CellIntegration), or with classical RK4 at steps of at most `max_step_s` (the reference).
 // - Pessimistic corner (prognostics.md): hover power x1.2, forward factor 1, capacity x0.9,
 //   resistance x1.5, the worst wind as a pure headwind on every segment, start SoC - 2 sigma.
 //   The model is monotone in each, so at every segment end the corner's SoC and voltage are no
@@ -156,8 +157,31 @@ class Battery {
   // dSoC/dt (<= 0) while delivering `power_w` with `current_a`.
   double soc_rate_per_s(double power_w, double current_a, BatteryFactors f = {}) const;
 
+  // Cell pack: the Peukert exponent (1 for the parametric form).
+  double peukert_exponent() const { return peukert_exponent_; }
+  // Cell pack: the largest breakpoint of the OCV curve strictly below `soc_fraction` (0 counts
+  // as one; V_oc is linear between consecutive breakpoints). 0 for the parametric form (its
+  // curve is smooth) and for soc_fraction <= 0.
+  double ocv_floor_soc(double soc_fraction) const;
+  // Cell pack: the smallest SoC in [0, 1] whose open-circuit voltage is >= `voltage_v`
+  // (the inverse of the monotone OCV table); +infinity when even a full pack is below it.
+  // Parametric form: found by bisection to 1e-15.
+  double soc_at_ocv(double voltage_v) const;
+
  private:
   friend class Predictor;
+  // V_oc = v0 + slope (SoC - soc0) on [soc0, the next piece's soc0), pack volts.
+  struct OcvPiece {
+    double soc0 = 0.0;
+    double v0 = 0.0;
+    double slope = 0.0;
+  };
+  std::size_t piece_index(double soc) const;  // soc in [front, back) of the table
+  std::vector<OcvPiece> pieces_;
+  // A uniform grid over the table's SoC range: cell j holds the piece at its left edge, so a
+  // lookup is one multiply and at most a step or two (exact, no binary search).
+  std::vector<std::uint32_t> grid_;
+  double grid_scale_ = 0.0;
   BatteryForm form_ = BatteryForm::parametric;
   ParametricBattery p_{};
   double log_lambda_gamma_ = 0.0;
@@ -262,9 +286,24 @@ struct Prediction {
   }
 };
 
+// How the cell form integrates (the parametric form is always exact per segment).
+enum class CellIntegration {
+  // Default. Power is constant over a segment and V_oc linear on each OCV piece, so dSoC/dt is
+  // a smooth function of SoC alone within a piece: RK4 steps as long as the segment (at most
+  // 0.05 of SoC and 5 % of change in the rate), never across a breakpoint (a step that would reach
+  // one ends exactly there, at
+  // the time given by 3-point Gauss-Legendre quadrature of dt/dSoC); event SoCs in closed form
+  // (each is a threshold on V_oc), their times by the same quadrature. Agrees with `rk4` at
+  // 0.01 s within 1e-7 of SoC and 0.01 s of event time (energy_test.cpp property).
+  piecewise,
+  // The reference: classical RK4 with steps of at most `max_step_s`, events by bisection.
+  rk4,
+};
+
 struct PredictOptions {
-  double max_step_s = 10.0;  // RK4 step of the cell form (the parametric form is exact)
+  double max_step_s = 10.0;  // RK4 step of the cell form with CellIntegration::rk4
   double sample_dt_s = 1.0;  // trace spacing when a trace is requested
+  CellIntegration cell_integration = CellIntegration::piecewise;
 };
 
 class Predictor {

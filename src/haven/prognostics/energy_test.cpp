@@ -1,7 +1,10 @@
 #include "haven/prognostics/energy.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
@@ -393,6 +396,136 @@ RC_GTEST_PROP(Prediction, PessimisticCornerBoundsEveryRunInsideItsBox, ()) {
     RC_ASSERT(corner.events[k] ||
               (!corner.completed && corner.end_t_s <= run.events[k]->t_s + 1e-3));
     if (corner.events[k]) RC_ASSERT(corner.events[k]->t_s <= run.events[k]->t_s + 1e-3);
+  }
+}
+
+// --- the piecewise cell integration against the fine-step reference ---------------------------
+// A random OCV table (>= 11 points, SoC 0 ... 1, voltages non-decreasing, flat pieces allowed).
+CellPack random_pack() {
+  CellPack pack;
+  pack.series = *rc::gen::inRange(3, 13);
+  pack.parallel = *rc::gen::inRange(1, 5);
+  pack.cell_capacity_ah = *rc::gen::inRange(20, 200) / 10.0;
+  pack.cell_resistance_ohm = *rc::gen::inRange(1, 200) / 10000.0;
+  pack.peukert_exponent =
+      *rc::gen::arbitrary<bool>() ? 1.0 : 1.0 + *rc::gen::inRange(0, 150) / 1000.0;
+  const int n = *rc::gen::inRange(11, 25);
+  std::vector<double> socs{0.0, 1.0};
+  while (static_cast<int>(socs.size()) < n) socs.push_back(*rc::gen::inRange(1, 10000) / 10000.0);
+  std::sort(socs.begin(), socs.end());
+  socs.erase(std::unique(socs.begin(), socs.end()), socs.end());
+  double v = *rc::gen::inRange(300, 340) / 100.0;
+  for (double x : socs) {
+    pack.cell_ocv.push_back({x, v});
+    v += *rc::gen::inRange(0, 4) == 0 ? 0.0 : *rc::gen::inRange(1, 200) / 1000.0;
+  }
+  return pack;
+}
+
+// An independent OCV lookup: linear scan and interpolation on the cell table.
+double plain_ocv(const CellPack& pack, double soc) {
+  soc = std::clamp(soc, 0.0, 1.0);
+  const auto& t = pack.cell_ocv;
+  for (std::size_t i = 0; i + 1 < t.size(); ++i)
+    if (soc <= t[i + 1].soc_fraction) {
+      const double w = (soc - t[i].soc_fraction) / (t[i + 1].soc_fraction - t[i].soc_fraction);
+      return pack.series * (t[i].voltage_v + w * (t[i + 1].voltage_v - t[i].voltage_v));
+    }
+  return pack.series * t.back().voltage_v;
+}
+
+RC_GTEST_PROP(Battery, GridLookupAndInverseAgreeWithAPlainScanOfTheTable, ()) {
+  const CellPack pack = random_pack();
+  const Battery battery(cells(pack));
+  for (int k = 0; k < 20; ++k) {
+    // Random SoCs and, as often, the breakpoints themselves.
+    const double soc =
+        *rc::gen::arbitrary<bool>()
+            ? *rc::gen::inRange(-100, 10101) / 10000.0
+            : pack.cell_ocv[*rc::gen::inRange<std::size_t>(0, pack.cell_ocv.size())].soc_fraction;
+    const double v = battery.ocv_v(soc);
+    RC_ASSERT(std::abs(v - plain_ocv(pack, soc)) <= 1e-12 * v);
+    // The floor is a breakpoint (or 0) strictly below, with no breakpoint between.
+    const double floor = battery.ocv_floor_soc(soc);
+    if (soc > 0.0) {
+      RC_ASSERT(floor < std::min(soc, 1.0) || (soc > 1.0 && floor == 1.0));
+      for (const OcvPoint& p : pack.cell_ocv)
+        RC_ASSERT(!(p.soc_fraction > floor && p.soc_fraction < std::min(soc, 1.0)));
+    }
+    // The inverse: the smallest SoC reaching the voltage.
+    const double target = pack.series * *rc::gen::inRange(290, 460) / 100.0;
+    const double inverse = battery.soc_at_ocv(target);
+    if (!std::isfinite(inverse)) {
+      RC_ASSERT(battery.ocv_v(1.0) < target);
+    } else {
+      RC_ASSERT(inverse >= 0.0 && inverse <= 1.0);
+      RC_ASSERT(plain_ocv(pack, inverse) >= target - 1e-9);
+      if (inverse > 1e-9) RC_ASSERT(plain_ocv(pack, inverse - 1e-9) < target + 1e-9);
+    }
+  }
+}
+
+// The default (piecewise) integration of the cell form agrees with the reference RK4 at 0.01 s
+// steps: end SoC within 1e-7, voltages and currents within 1e-6 relative, event times within
+// 0.01 s, on random packs, plans, limits and perturbations (depletion and collapse included).
+RC_GTEST_PROP(Prediction, PiecewiseCellIntegrationMatchesTheFineStepReference, ()) {
+  const CellPack pack = random_pack();
+  const Predictor predictor(PowerModel(s1000()), cells(pack));
+  const Battery& battery = predictor.battery();
+  const double full_w = battery.ocv_v(1.0) * battery.charge_c() / 3600.0;  // ~1 h at 1 C
+  const int n = *rc::gen::inRange(1, 5);
+  std::vector<Segment> segments;
+  for (int i = 0; i < n; ++i) {
+    Segment s;
+    s.duration_s = *rc::gen::inRange(1, 2000) / 10.0;
+    if (*rc::gen::arbitrary<bool>()) {
+      s.power_w = full_w * *rc::gen::inRange(0, 600) / 100.0;  // up to 6 C: collapses happen
+    } else {
+      s.ground_speed_mps = *rc::gen::inRange(0, 100) / 10.0;
+      s.climb_mps = *rc::gen::inRange(-20, 25) / 10.0;
+      s.headwind_mps = *rc::gen::inRange(-50, 50) / 10.0;
+    }
+    segments.push_back(s);
+  }
+  Limits limits;
+  limits.reserve_soc_fraction = *rc::gen::inRange(0, 50) / 100.0;
+  limits.min_voltage_v = pack.series * *rc::gen::inRange(300, 380) / 100.0;
+  limits.max_current_a = *rc::gen::arbitrary<bool>() ? std::numeric_limits<double>::infinity()
+                                                     : pack.parallel * pack.cell_capacity_ah *
+                                                           *rc::gen::inRange(5, 60) / 10.0;
+  Perturbation p;
+  if (*rc::gen::arbitrary<bool>()) p = Uncertainty{}.corner();
+  const double start = *rc::gen::inRange(50, 1001) / 1000.0;
+
+  PredictOptions fine;
+  fine.cell_integration = CellIntegration::rk4;
+  fine.max_step_s = 0.01;  // at 0.1 s its own error reached 3e-7 at high C-rates (kinks)
+  const Prediction ref = predictor.predict(segments, start, limits, p, fine);
+  const Prediction fast = predictor.predict(segments, start, limits, p);
+
+  RC_ASSERT(fast.completed == ref.completed);
+  RC_ASSERT(std::abs(fast.end_t_s - ref.end_t_s) <= 0.01);
+  RC_ASSERT(std::abs(fast.end_soc_fraction - ref.end_soc_fraction) <= 1e-7);
+  RC_ASSERT(std::abs(fast.end_voltage_v - ref.end_voltage_v) <= 1e-6 * ref.end_voltage_v + 1e-6);
+  RC_ASSERT(std::abs(fast.min_voltage_v - ref.min_voltage_v) <= 1e-6 * ref.min_voltage_v + 1e-6);
+  RC_ASSERT(std::abs(fast.max_current_a - ref.max_current_a) <= 1e-6 * ref.max_current_a + 1e-6);
+  // The energy is power x time: within 0.01 s of the largest power of the plan.
+  double max_power_w = 0.0;
+  for (const Segment& s : segments)
+    max_power_w = std::max(max_power_w, predictor.segment_power_w(s, p));
+  RC_ASSERT(std::abs(fast.energy_j - ref.energy_j) <= 1e-6 * ref.energy_j + 0.01 * max_power_w);
+  for (std::size_t k = 0; k < kEventKindCount; ++k) {
+    const auto& a = fast.events[k];
+    const auto& b = ref.events[k];
+    if (a && b) {
+      RC_ASSERT(std::abs(a->t_s - b->t_s) <= 0.01);
+      RC_ASSERT(a->segment == b->segment || std::abs(a->t_s - b->t_s) <= 0.01);
+      RC_ASSERT(std::abs(a->soc_fraction - b->soc_fraction) <= 1e-6);
+    } else if (a || b) {
+      // Only a threshold met at the very end of the plan may be in one run and not the other.
+      const auto& only = a ? a : b;
+      RC_ASSERT(std::abs(only->t_s - fast.end_t_s) <= 0.01);
+    }
   }
 }
 
