@@ -78,7 +78,7 @@ std::vector<Segment> one_second_steps(const std::vector<Segment>& plan) {
 }
 
 void run(benchmark::State& state, BatteryForm form, bool steps, double max_step_s,
-         bool small_pack = false) {
+         bool small_pack = false, CellIntegration integration = CellIntegration::rk4) {
   Aircraft aircraft = s1000(form);
   if (small_pack) {
     aircraft.battery.pack.parallel = 2;
@@ -89,6 +89,7 @@ void run(benchmark::State& state, BatteryForm form, bool steps, double max_step_
   const std::vector<Segment> plan = steps ? one_second_steps(legs) : legs;
   PredictOptions options;
   options.max_step_s = max_step_s;
+  options.cell_integration = integration;
   const Limits nominal = aircraft.nominal_limits(), pessimistic = aircraft.pessimistic_limits();
   for (auto _ : state) {
     PredictionPair pair =
@@ -100,6 +101,7 @@ void run(benchmark::State& state, BatteryForm form, bool steps, double max_step_
   // Accuracy against the same plan integrated at 0.1 s.
   PredictOptions fine = options;
   fine.max_step_s = 0.1;
+  fine.cell_integration = CellIntegration::rk4;
   const PredictionPair reference =
       predict_pair(predictor, plan, 1.0, nominal, pessimistic, aircraft.uncertainty, fine);
   state.counters["soc_error_vs_0.1s"] = std::max(
@@ -121,8 +123,17 @@ void BM_CellPack_Legs_Rk4_30s(benchmark::State& s) { run(s, BatteryForm::cell_pa
 void BM_CellPack_Legs_Rk4_60s(benchmark::State& s) { run(s, BatteryForm::cell_pack, false, 60); }
 // The 6S2P pack of the example runs empty: events, bisections, the collapse near 0 %.
 void BM_CellPack_Legs_Depleting(benchmark::State& s) {
-  run(s, BatteryForm::cell_pack, false, 10, true);
+  run(s, BatteryForm::cell_pack, false, 10, true, CellIntegration::piecewise);
 }
+// The default integration of the cell form (CellIntegration::piecewise).
+void BM_CellPack_Legs_Piecewise(benchmark::State& s) {
+  run(s, BatteryForm::cell_pack, false, 10, false, CellIntegration::piecewise);
+}
+void BM_CellPack_1sSegments_Piecewise(benchmark::State& s) {
+  run(s, BatteryForm::cell_pack, true, 10, false, CellIntegration::piecewise);
+}
+BENCHMARK(BM_CellPack_Legs_Piecewise)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CellPack_1sSegments_Piecewise)->Unit(benchmark::kMicrosecond);
 void BM_Parametric_Legs_Depleting(benchmark::State& s) {
   run(s, BatteryForm::parametric, false, 10, true);
 }
