@@ -423,7 +423,9 @@ Prediction Predictor::predict(std::span<const Segment> segments, double start_so
   const double max_step_s = options.max_step_s > 0.0 ? options.max_step_s : 10.0;
   const double sample_dt_s = options.sample_dt_s > 0.0 ? options.sample_dt_s : 1.0;
 
-  double soc = std::clamp(start_soc_fraction + perturbation.start_soc_offset, 0.0, 1.0);
+  // A start charge that is not a number is taken as an empty pack (the conservative reading).
+  const double start_soc = start_soc_fraction + perturbation.start_soc_offset;
+  double soc = std::isnan(start_soc) ? 0.0 : std::clamp(start_soc, 0.0, 1.0);
   out.start_soc_fraction = soc;
   double t_s = 0.0;
   bool stopped = false;

@@ -186,6 +186,18 @@ TEST(Battery, SocNeverGoesBelowZero) {
   }
 }
 
+TEST(Prediction, ANotANumberStartChargeIsAnEmptyPack) {
+  for (const BatteryParams& params : {parametric(), cells()}) {
+    const Predictor predictor(PowerModel(s1000()), params);
+    const Segment s = fixed_power(10.0, 50.0);
+    const Prediction r = predictor.predict({&s, 1}, std::nan(""), Limits{});
+    EXPECT_EQ(r.start_soc_fraction, 0.0);
+    EXPECT_EQ(r.end_soc_fraction, 0.0);
+    ASSERT_TRUE(r.event(EventKind::depleted));
+    EXPECT_EQ(r.event(EventKind::depleted)->t_s, 0.0);
+  }
+}
+
 // Independent reference: explicit Euler at 1 ms on the formulas of prognostics.md.
 struct Reference {
   double reserve_t = -1, cutoff_t = -1, current_t = -1, end_soc = 0;
