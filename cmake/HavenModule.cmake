@@ -13,6 +13,12 @@ function(haven_warnings target)
   # ours, so the release build could not use -Werror at all. Only that warning, only g++ < 13.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
     target_compile_options(${target} PRIVATE -Wno-restrict)
+    # At -O3, g++ 12 also raises -Wmaybe-uninitialized inside Boost.Geometry's rescale policy and
+    # libstdc++'s optional once they are inlined into our code. In the optimised build it stays
+    # a warning (printed, not fatal); the dev build (ASan + UBSan, the CI gate) keeps it an error.
+    if(CMAKE_BUILD_TYPE STREQUAL "Release")
+      target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized)
+    endif()
   endif()
   if(HAVEN_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
