@@ -16,12 +16,14 @@ namespace haven::loop {
 
 namespace {
 
-double round_to(double v, double unit) { return std::round(v / unit) * unit; }
+// Rounded to 1/per_unit (e.g. per_unit 1000: milliseconds). Dividing by an integer scale keeps
+// the printed decimals short (195.2, not 195.20000000000002).
+double round_to(double v, double per_unit) { return std::round(v * per_unit) / per_unit; }
 
 // One random fault of the kinds the sim can inject, at `at_s`, with a random severity.
 sim::TruthFault draw_fault(sim::Rng& rng, double at_s, std::string& text) {
   sim::TruthFault f;
-  f.at_s = round_to(at_s, 0.1);
+  f.at_s = round_to(at_s, 10);
   f.sensor.start_s = f.at_s;
   const auto sensor = [&](sim::Sensor s, sim::SensorFaultKind k) {
     f.kind = sim::TruthFaultKind::sensor;
@@ -39,28 +41,28 @@ sim::TruthFault draw_fault(sim::Rng& rng, double at_s, std::string& text) {
       break;
     case 2:
       sensor(sim::Sensor::baro, sim::SensorFaultKind::bias);
-      f.sensor.magnitude = round_to(rng.uniform(2, 8), 0.01);
+      f.sensor.magnitude = round_to(rng.uniform(2, 8), 100);
       text = fmt::format("baro bias {:.2f} m at {:.1f} s", f.sensor.magnitude, f.at_s);
       break;
     case 3:
       sensor(sim::Sensor::baro, sim::SensorFaultKind::drift);
-      f.sensor.rate_per_s = round_to(rng.uniform(0.05, 0.5), 0.001);
+      f.sensor.rate_per_s = round_to(rng.uniform(0.05, 0.5), 1000);
       text = fmt::format("baro drift {:.3f} m/s at {:.1f} s", f.sensor.rate_per_s, f.at_s);
       break;
     case 4:
       sensor(sim::Sensor::gps, sim::SensorFaultKind::bias);
-      f.sensor.magnitude = round_to(rng.uniform(2, 10), 0.01);
+      f.sensor.magnitude = round_to(rng.uniform(2, 10), 100);
       text = fmt::format("gps bias {:.2f} m at {:.1f} s", f.sensor.magnitude, f.at_s);
       break;
     case 5:
       sensor(sim::Sensor::gps, sim::SensorFaultKind::noise);
-      f.sensor.magnitude = round_to(rng.uniform(1, 4), 0.01);
+      f.sensor.magnitude = round_to(rng.uniform(1, 4), 100);
       text = fmt::format("gps noise {:.2f} m at {:.1f} s", f.sensor.magnitude, f.at_s);
       break;
     case 6:
       f.kind = sim::TruthFaultKind::battery_weak;
-      f.capacity_factor = round_to(rng.uniform(0.3, 0.8), 0.01);
-      f.resistance_factor = round_to(rng.uniform(1.0, 2.0), 0.01);
+      f.capacity_factor = round_to(rng.uniform(0.3, 0.8), 100);
+      f.resistance_factor = round_to(rng.uniform(1.0, 2.0), 100);
       text = fmt::format("battery weak ×{:.2f} capacity at {:.1f} s", f.capacity_factor, f.at_s);
       break;
     default:
@@ -77,11 +79,11 @@ Variation draw_variation(std::uint64_t campaign_seed, std::size_t run_index) {
   sim::Rng rng = sim::Rng(campaign_seed).fork(run_index);
   Variation v;
   v.sim_seed = rng.next();
-  v.start_soc_fraction = round_to(rng.uniform(0.55, 0.97), 0.001);
-  const double wind_mps = round_to(rng.uniform(0, 5), 0.01);
+  v.start_soc_fraction = round_to(rng.uniform(0.55, 0.97), 1000);
+  const double wind_mps = round_to(rng.uniform(0, 5), 100);
   const double from_rad = rng.uniform(0, 2 * std::numbers::pi);
-  v.wind = {round_to(wind_mps * std::sin(from_rad), 0.01),
-            round_to(wind_mps * std::cos(from_rad), 0.01)};
+  v.wind = {round_to(wind_mps * std::sin(from_rad), 100),
+            round_to(wind_mps * std::cos(from_rad), 100)};
   std::vector<std::string> parts;
   if (rng.uniform() >= 0.1) {  // one run in ten flies without a fault
     std::string text;
@@ -113,14 +115,14 @@ sim::Scenario apply(const sim::Scenario& base, const Variation& variation) {
 }
 
 std::string to_json_line(const RunRecord& r) {
-  nlohmann::json j;
+  nlohmann::ordered_json j;  // keys in the documented order
   j["run"] = r.run;
   j["variation"] = r.variation.description;
   j["sim_seed"] = r.variation.sim_seed;
   j["outcome"] = r.error.empty() ? std::string(to_string(r.outcome)) : "error";
   j["site"] = r.site;
-  j["end_t_s"] = round_to(r.end_t_s, 0.001);
-  j["final_soc"] = round_to(r.final_soc, 0.0001);
+  j["end_t_s"] = round_to(r.end_t_s, 1000);
+  j["final_soc"] = round_to(r.final_soc, 10000);
   j["decisions"] = r.decisions;
   j["validator_violations"] = r.validator_violations;
   if (!r.error.empty()) j["error"] = r.error;
