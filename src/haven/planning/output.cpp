@@ -291,6 +291,24 @@ core::Result<Plan> parse_plan_json(std::string_view text, std::string_view file,
     }
     out = o[key].get<double>();
   };
+  // Typed optional fields: a field of the wrong type is an error, not an exception (nlohmann's
+  // value() throws type_error on a type mismatch).
+  auto string_field = [&](const nlohmann::json& o, const char* key) -> std::string {
+    if (!o.contains(key)) return {};
+    if (!o[key].is_string()) {
+      diags.error(whole, fmt::format("'{}' must be a string", key));
+      return {};
+    }
+    return o[key].get<std::string>();
+  };
+  auto flag = [&](const nlohmann::json& o, const char* key) -> bool {
+    if (!o.contains(key)) return false;
+    if (!o[key].is_boolean()) {
+      diags.error(whole, fmt::format("'{}' must be true or false", key));
+      return false;
+    }
+    return o[key].get<bool>();
+  };
   auto position = [&](const nlohmann::json& o, Position& out) {
     if (world && o.contains("lat") && o.contains("lon") && o["lat"].is_number() &&
         o["lon"].is_number()) {
@@ -303,19 +321,19 @@ core::Result<Plan> parse_plan_json(std::string_view text, std::string_view file,
     }
     number(o, "alt_amsl_m", out.alt_amsl_m, true);
   };
-  if (!j.is_object() || j.value("format", "") != "haven-plan") {
+  if (!j.is_object() || !j.contains("format") || j["format"] != "haven-plan") {
     diags.error(whole, "not a haven plan (expected \"format\": \"haven-plan\")");
     return core::fail(core::ErrorKind::parse, fmt::format("{}: not a plan", file), diags);
   }
-  if (auto t = parse_terminal(j.value("terminal", ""))) {
+  if (auto t = parse_terminal(string_field(j, "terminal"))) {
     p.terminal = *t;
   } else {
     diags.error(whole, "'terminal' must be mission_complete, divert, land_now or parachute");
   }
   if (j.contains("severity") && j["severity"].is_number_integer())
     p.severity = j["severity"].get<int>();
-  p.site = j.value("site", "");
-  p.route = j.value("route", "");
+  p.site = string_field(j, "site");
+  p.route = string_field(j, "route");
   if (j.contains("schemas") && j["schemas"].is_array())
     for (const auto& s : j["schemas"])
       if (s.is_string()) p.schemas.push_back(s.get<std::string>());
@@ -341,15 +359,15 @@ core::Result<Plan> parse_plan_json(std::string_view text, std::string_view file,
         ++i;
         continue;
       }
-      if (auto k = parse_kind(s.value("kind", ""))) {
+      if (auto k = parse_kind(string_field(s, "kind"))) {
         st.kind = *k;
       } else {
         diags.error(
             whole,
             fmt::format("step {}: 'kind' must be goto, maneuver, reconfigure, land or deploy", i));
       }
-      st.schema = s.value("schema", "");
-      st.label = s.value("label", "");
+      st.schema = string_field(s, "schema");
+      st.label = string_field(s, "label");
       position(s, st.position);
       number(s, "t_s", st.t_s, true);
       number(s, "alt_agl_m", st.alt_agl_m, false);
@@ -357,15 +375,15 @@ core::Result<Plan> parse_plan_json(std::string_view text, std::string_view file,
       number(s, "soc_fraction", st.soc_fraction, false);
       number(s, "soc_pessimistic", st.soc_pessimistic, false);
       number(s, "maneuver_climb_m", st.maneuver_climb_m, false);
-      st.emergency = s.value("emergency", false);
-      st.survey = s.value("survey", false);
+      st.emergency = flag(s, "emergency");
+      st.survey = flag(s, "survey");
       p.steps.push_back(st);
       ++i;
     }
   }
+  p.validated = flag(j, "validated");
   if (diags.has_errors())
     return core::fail(core::ErrorKind::parse, fmt::format("{}: invalid plan", file), diags);
-  p.validated = j.value("validated", false);
   return p;
 }
 
