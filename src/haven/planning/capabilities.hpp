@@ -32,8 +32,9 @@ struct Capabilities {
   std::map<std::string, fml::Range> restrict;  // variable id → allowed range (intersected)
   std::size_t mode = 0;                        // index into the model's modes
   // Set when an impact in force forces a mode (e.g. GPS lost → land): the autopilot takes over
-  // in that mode, so no schema may plan more flight (FP, AD, S, DA); R (a recovery may lift the
-  // impact), LI and P still apply. A recovery's result mode clears it.
+  // in that mode, so the search expands no schema that plans flight (Schema::plans_flight: FP,
+  // AD, S, DA); R (a recovery may lift the impact), LI and P still apply. A recovery's result
+  // mode clears it.
   std::optional<std::size_t> forced_mode;
   core::Bitset assumed_faults;          // faults the plan must survive
   bool infeasible_restriction = false;  // some range became empty (min > max)

@@ -90,6 +90,10 @@ class Schema {
   virtual ~Schema() = default;
   virtual std::string_view name() const = 0;  // "FP", "DA", …
   virtual bool root_only() const { return false; }
+  // Whether its candidates fly on (FP, AD, S, DA). A mode forced by a fault's impact
+  // (Capabilities::forced_mode) ends planned flight, so the search does not expand such a
+  // schema there; the default is the safe one for a new schema.
+  virtual bool plans_flight() const { return true; }
   // Offer candidates in the schema's own order; `emit` returns true to stop early.
   virtual void expand(const Context& ctx, const Node& node,
                       const std::function<bool(Candidate&&)>& emit) const = 0;

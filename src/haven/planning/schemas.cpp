@@ -30,16 +30,6 @@ bool has_tag(const std::vector<std::string>& tags, const std::string& tag) {
   return std::find(tags.begin(), tags.end(), tag) != tags.end();
 }
 
-// A mode forced by an impact (capabilities.hpp) ends planned flight: the reason, if so.
-std::optional<Rejection> forced_mode(const Context& ctx, const Node& node) {
-  if (!node.caps.forced_mode) return std::nullopt;
-  const std::size_t m = *node.caps.forced_mode;
-  return why("forced_mode",
-             fmt::format("a fault's impact forces mode {}: no further flight can be planned",
-                         m < ctx.model.modes.size() ? ctx.model.modes[m] : "?"),
-             node);
-}
-
 bool waypoint_has_tag(const Waypoint& w, const std::string& tag) {
   if (tag == "ad_allowed" && w.ad_allowed) return true;
   if (tag == "survey" && w.survey) return true;
@@ -72,6 +62,7 @@ std::optional<std::string> unmet(const fml::CompiledModel& model, const fml::Req
 class DoneSchema final : public Schema {
  public:
   std::string_view name() const override { return "done"; }
+  bool plans_flight() const override { return false; }
   void expand(const Context& ctx, const Node& node,
               const std::function<bool(Candidate&&)>& emit) const override {
     if (node.next < ctx.mission.waypoints.size()) {
@@ -108,10 +99,6 @@ class FollowPlanSchema final : public Schema {
     }
     const Waypoint& w = ctx.mission.waypoints[node.next];
     std::map<std::string, std::string> args{{"waypoint", w.id}};
-    if (auto r = forced_mode(ctx, node)) {
-      emit(not_applicable(args, std::move(*r)));
-      return;
-    }
     if (w.survey) {
       if (auto missing = missing_survey_function(ctx, node.caps)) {
         emit(not_applicable(
@@ -138,12 +125,6 @@ class ActiveDiagnosisSchema final : public Schema {
   void expand(const Context& ctx, const Node& node,
               const std::function<bool(Candidate&&)>& emit) const override {
     const auto& model = ctx.model;
-    if (!node.health.groups.empty()) {
-      if (auto r = forced_mode(ctx, node)) {
-        emit(not_applicable({}, std::move(*r)));
-        return;
-      }
-    }
     bool any_group = false;
     for (std::size_t gi = 0; gi < node.health.groups.size(); ++gi) {
       const auto& group = node.health.groups[gi];
@@ -301,6 +282,7 @@ class ActiveDiagnosisSchema final : public Schema {
 class ReconfigureSchema final : public Schema {
  public:
   std::string_view name() const override { return "R"; }
+  bool plans_flight() const override { return false; }
   void expand(const Context& ctx, const Node& node,
               const std::function<bool(Candidate&&)>& emit) const override {
     const auto& model = ctx.model;
@@ -359,10 +341,6 @@ class ShortcutSchema final : public Schema {
     }
     const Waypoint& w = wps[node.next];
     std::map<std::string, std::string> args{{"skip", w.id}};
-    if (auto r = forced_mode(ctx, node)) {
-      emit(not_applicable(args, std::move(*r)));
-      return;
-    }
     if (!ctx.mission.allow_shortcuts) {
       emit(not_applicable(args, why("profile", "the mission profile forbids shortcuts", node)));
       return;
@@ -402,10 +380,6 @@ class DivertSchema final : public Schema {
   std::string_view name() const override { return "DA"; }
   void expand(const Context& ctx, const Node& node,
               const std::function<bool(Candidate&&)>& emit) const override {
-    if (auto r = forced_mode(ctx, node)) {
-      emit(not_applicable({}, std::move(*r)));
-      return;
-    }
     const auto sites = ctx.airspace.landing_sites(node.state.position);
     if (sites.empty()) {
       emit(not_applicable({}, why("no_site", "no landing site in the database", node)));
@@ -478,6 +452,7 @@ class DivertSchema final : public Schema {
 class LandNowSchema final : public Schema {
  public:
   std::string_view name() const override { return "LI"; }
+  bool plans_flight() const override { return false; }
   bool root_only() const override { return true; }
   void expand(const Context&, const Node& node,
               const std::function<bool(Candidate&&)>& emit) const override {
@@ -518,6 +493,7 @@ class LandNowSchema final : public Schema {
 class ParachuteSchema final : public Schema {
  public:
   std::string_view name() const override { return "P"; }
+  bool plans_flight() const override { return false; }
   bool root_only() const override { return true; }
   void expand(const Context&, const Node& node,
               const std::function<bool(Candidate&&)>& emit) const override {

@@ -178,6 +178,18 @@ class Search {
     for (const auto& s : schemas_.schemas()) {
       if (stop_) return;
       if (s->root_only() && !node.root) continue;
+      if (node.caps.forced_mode && s->plans_flight()) {
+        const std::size_t m = *node.caps.forced_mode;
+        const std::size_t id = record(parent_id, node.depth + 1, s->name(), {});
+        set_verdict(
+            id, Verdict::not_applicable,
+            Rejection{"forced_mode",
+                      fmt::format("a fault's impact forces mode {}: no further flight "
+                                  "can be planned",
+                                  m < problem_.model.modes.size() ? problem_.model.modes[m] : "?"),
+                      node.state.position, node.state.t_s});
+        continue;
+      }
       try_schema(*s, node, parent_id);
     }
   }
