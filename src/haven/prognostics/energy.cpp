@@ -479,6 +479,19 @@ Prediction Predictor::predict(std::span<const Segment> segments, double start_so
         continue;
       }
       // Advance the SoC over h: exact for the parametric form (constant rate), RK4 for cells.
+      // One classical RK4 step from `soc` (rate k1 there), the stages' SoC kept in [lo, hi];
+      // nullopt when a stage has no solution (the caller shortens the step).
+      const auto rk4_step = [&](double k1, double lo, double hi) -> std::optional<double> {
+        const auto stage = [&](double x) { return run.at(std::clamp(x, lo, hi)); };
+        const Point k2p = stage(soc + 0.5 * h * k1);
+        const double k2 = run.rate(k2p);
+        const Point k3p = stage(soc + 0.5 * h * k2);
+        const double k3 = run.rate(k3p);
+        const Point k4p = stage(soc + h * k3);
+        const double k4 = run.rate(k4p);
+        if (!k2p.solved || !k3p.solved || !k4p.solved) return std::nullopt;
+        return soc + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0;
+      };
       double soc_b = 0.0;
       std::optional<Point> collapse_point;  // piecewise: the step ends where the pack collapses
       if (exact) {
@@ -517,42 +530,26 @@ Prediction Predictor::predict(std::span<const Segment> segments, double start_so
         if (!reaches) {
           if (k1 < 0.0) h = std::min(h, run.max_step_soc(floor_soc, soc, floor_point) / -k1);
           target_s = t_s + h;
-          auto stage = [&](double x) { return run.at(std::clamp(x, floor_soc, soc)); };
-          const Point k2p = stage(soc + 0.5 * h * k1);
-          const double k2 = run.rate(k2p);
-          const Point k3p = stage(soc + 0.5 * h * k2);
-          const double k3 = run.rate(k3p);
-          const Point k4p = stage(soc + h * k3);
-          const double k4 = run.rate(k4p);
-          if (!k2p.solved || !k3p.solved || !k4p.solved) {
-            if (h > kMinStepS) {
-              h_try = 0.5 * h;
-              continue;
-            }
-            soc_b = soc + k1 * h;
+          if (auto next = rk4_step(k1, floor_soc, soc)) {
+            soc_b = *next;
+          } else if (h > kMinStepS) {
+            h_try = 0.5 * h;
+            continue;
           } else {
-            soc_b = soc + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0;
+            soc_b = soc + k1 * h;
           }
           soc_b = std::max(soc_b, floor_soc);
         }
       } else {
-        const Point k1p = a;
-        const double k1 = run.rate(k1p);
-        const Point k2p = run.at(std::max(soc + 0.5 * h * k1, 0.0));
-        const double k2 = run.rate(k2p);
-        const Point k3p = run.at(std::max(soc + 0.5 * h * k2, 0.0));
-        const double k3 = run.rate(k3p);
-        const Point k4p = run.at(std::max(soc + h * k3, 0.0));
-        const double k4 = run.rate(k4p);
-        if (!k2p.solved || !k3p.solved || !k4p.solved) {
+        const double k1 = run.rate(a);
+        if (auto next = rk4_step(k1, 0.0, std::numeric_limits<double>::infinity())) {
+          soc_b = *next;
+        } else if (h > kMinStepS) {
           // Too close to the no-solution boundary for this step: shorten it.
-          if (h > kMinStepS) {
-            h_try = 0.5 * h;
-            continue;
-          }
-          soc_b = soc + k1 * h;
+          h_try = 0.5 * h;
+          continue;
         } else {
-          soc_b = soc + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0;
+          soc_b = soc + k1 * h;
         }
       }
       soc_b = std::min(soc_b, soc);
