@@ -270,6 +270,12 @@ core::Result<RunResult> fly(const sim::Scenario& scenario, const RunOptions& opt
   bool exhausted = false;
   constexpr double kTrackPeriodS = 1.0;
   double next_track_t_s = 0;
+  const auto sample_track = [&](const sim::VehicleState& v) {
+    result.track.push_back({v.t_s,
+                            {v.position.east_m, v.position.north_m, v.position.up_m + home_amsl_m},
+                            v.position.up_m - ground_up_m(v.position),
+                            power.state().soc_fraction});
+  };
   const double cruise =
       aircraft_ref.speeds.cruise_speed_mps > 0 ? aircraft_ref.speeds.cruise_speed_mps : 5;
   const double landing_rate =
@@ -389,9 +395,7 @@ core::Result<RunResult> fly(const sim::Scenario& scenario, const RunOptions& opt
     frame.nav.landed = after.landed;
     frame.soc_fraction = power.state().soc_fraction;
     if (t + 1e-9 >= next_track_t_s) {
-      result.track.push_back({t, frame.nav.position,
-                              after.position.up_m - ground_up_m(after.position),
-                              frame.soc_fraction});
+      sample_track(after);
       next_track_t_s += kTrackPeriodS;
     }
     bus.publish(std::move(frame));
@@ -425,12 +429,7 @@ core::Result<RunResult> fly(const sim::Scenario& scenario, const RunOptions& opt
   scheduler.run(scenario.duration_s, done);
 
   const auto& vs = vehicle.state();
-  if (result.track.empty() || result.track.back().t_s < vs.t_s)  // the end, on the ground or not
-    result.track.push_back(
-        {vs.t_s,
-         {vs.position.east_m, vs.position.north_m, vs.position.up_m + home_amsl_m},
-         vs.position.up_m - ground_up_m(vs.position),
-         power.state().soc_fraction});
+  if (result.track.empty() || result.track.back().t_s < vs.t_s) sample_track(vs);  // the end
   result.end_t_s = vs.t_s;
   result.final_soc = power.state().soc_fraction;
   result.final_position = {vs.position.east_m, vs.position.north_m, vs.position.up_m + home_amsl_m};

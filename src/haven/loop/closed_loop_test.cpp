@@ -141,12 +141,16 @@ TEST(Counterfactual, NowhereSafeDeploysTheParachute) {
   EXPECT_EQ(r.outcome, Outcome::parachute);
 }
 
-// After the first contingency plan is adopted, a later event must bring a different plan.
+// Once the on-board side knows of an event (a ground message on arrival, a fault once diagnosed),
+// a new plan must follow at once: within the next two decision cycles (the DM runs every 2 s),
+// not at some later cycle the run would have had anyway.
 void expect_replanned_after(const RunResult& r, double t_event_s) {
+  constexpr double kTwoDecisionCyclesS = 4.0;
   std::vector<std::string> plans_after;
   for (const auto& e : r.events)
-    if (e.kind == "decision" && e.t_s > t_event_s) plans_after.push_back(e.text);
-  EXPECT_FALSE(plans_after.empty()) << "no new plan after t = " << t_event_s;
+    if (e.kind == "decision" && e.t_s > t_event_s && e.t_s <= t_event_s + kTwoDecisionCyclesS)
+      plans_after.push_back(e.text);
+  EXPECT_FALSE(plans_after.empty()) << "no new plan within 4 s of t = " << t_event_s;
   EXPECT_EQ(r.validator_violations, 0u);
   EXPECT_NE(r.outcome, Outcome::unsafe);
   EXPECT_NE(r.outcome, Outcome::timeout);
@@ -159,8 +163,9 @@ TEST(Counterfactual, ASecondFaultDuringTheDiversionBringsANewPlan) {
   ASSERT_GT(gps, 0);
   EXPECT_GT(first(r, "decision", "EAST"), 0);
   EXPECT_LT(first(r, "decision", "EAST"), gps);
-  EXPECT_GT(first(r, "diagnosed", "autopilot.gps.loss_of_fix"), gps);
-  expect_replanned_after(r, gps);
+  const double known = first(r, "diagnosed", "autopilot.gps.loss_of_fix");
+  EXPECT_GT(known, gps);
+  expect_replanned_after(r, known);  // from when the on-board side can know of it
   EXPECT_NE(r.outcome, Outcome::diverted) << "the plan made before the GPS loss was flown on";
 }
 
