@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "haven/core/json.hpp"
+
 namespace haven::diagnosis {
 
 namespace {
@@ -205,12 +207,9 @@ std::string to_json(const Diagnosis& d, const fml::CompiledModel& model) {
 
 core::Result<Diagnosis> diagnosis_from_json(std::string_view text, const fml::CompiledModel& model,
                                             const std::string& file_name) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text.begin(), text.end());
-  } catch (const nlohmann::json::exception& e) {  // parse errors, and numbers out of range
-    return core::fail(core::ErrorKind::parse, fmt::format("{}: {}", file_name, e.what()));
-  }
+  auto parsed = core::parse_json_document(text, file_name);
+  if (!parsed) return std::unexpected(parsed.error());
+  const nlohmann::json j = std::move(*parsed);
   try {
     const IdIndex ids(model);
     if (value_of<std::string>(j, "format", "document") != kDiagnosisFormatTag)

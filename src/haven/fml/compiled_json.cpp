@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "haven/core/json.hpp"
+
 namespace haven::fml {
 
 namespace {
@@ -408,14 +410,9 @@ bool looks_like_compiled_json(std::string_view text) {
 
 core::Result<CompiledModel> compiled_model_from_json(std::string_view text,
                                                      const std::string& file_name) {
-  Json j;
-  try {
-    j = Json::parse(text.begin(), text.end());
-  } catch (const Json::parse_error& e) {
-    core::Diagnostics d;
-    d.error({file_name, 0, 0}, fmt::format("JSON syntax error at byte {}: {}", e.byte, e.what()));
-    return core::fail(core::ErrorKind::parse, fmt::format("{}: not a JSON document", file_name), d);
-  }
+  auto parsed = core::parse_json_document(text, file_name);
+  if (!parsed) return std::unexpected(parsed.error());
+  const Json j = std::move(*parsed);
   try {
     return read(j);
   } catch (const Bad& bad) {

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "haven/core/did_you_mean.hpp"
+#include "haven/core/json.hpp"
 
 namespace haven::planning {
 
@@ -14,43 +15,17 @@ namespace {
 
 using nlohmann::json;
 
-// Line and column (1-based) of a byte offset.
-core::SourceLocation location_of(std::string_view text, std::string_view file, std::size_t offset) {
-  core::SourceLocation loc{std::string(file), 1, 1};
-  for (std::size_t i = 0; i < offset && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++loc.line;
-      loc.column = 1;
-    } else {
-      ++loc.column;
-    }
-  }
-  return loc;
-}
-
 // Where a key first appears ("key":), else the start of the file. nlohmann keeps no positions;
 // the first occurrence of a key is where a person looks for it.
 core::SourceLocation key_location(std::string_view text, std::string_view file,
                                   std::string_view key) {
   const std::string needle = fmt::format("\"{}\"", key);
   auto pos = text.find(needle);
-  return location_of(text, file, pos == std::string_view::npos ? 0 : pos);
+  return core::location_of_offset(text, file, pos == std::string_view::npos ? 0 : pos);
 }
 
 core::Result<json> parse_json(std::string_view text, std::string_view file) {
-  try {
-    return json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    core::Diagnostics d;
-    d.error(location_of(text, file, e.byte > 0 ? e.byte - 1 : 0),
-            fmt::format("not valid JSON: {}", e.what()));
-    return core::fail(core::ErrorKind::parse, fmt::format("{}: cannot parse", file), d);
-  } catch (const json::exception& e) {
-    // e.g. out_of_range 406: a number too large for a double (found by fuzz_health).
-    core::Diagnostics d;
-    d.error(location_of(text, file, 0), fmt::format("not valid JSON: {}", e.what()));
-    return core::fail(core::ErrorKind::parse, fmt::format("{}: cannot parse", file), d);
-  }
+  return core::parse_json_document(text, file);
 }
 
 class Reader {

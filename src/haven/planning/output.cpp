@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "haven/core/json.hpp"
+
 namespace haven::planning {
 
 namespace {
@@ -256,25 +258,9 @@ core::Result<Plan> parse_plan_json(std::string_view text, std::string_view file,
                                    const world::World* world) {
   core::Diagnostics diags;
   const core::SourceLocation whole{std::string(file), 0, 0};
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text.begin(), text.end());
-  } catch (const nlohmann::json::parse_error& e) {
-    core::SourceLocation loc{std::string(file), 1, 1};
-    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-      if (text[i] == '\n') {
-        ++loc.line;
-        loc.column = 1;
-      } else {
-        ++loc.column;
-      }
-    }
-    diags.error(loc, fmt::format("not valid JSON: {}", e.what()));
-    return core::fail(core::ErrorKind::parse, fmt::format("{}: cannot parse", file), diags);
-  } catch (const nlohmann::json::exception& e) {  // a number out of range
-    diags.error({std::string(file), 1, 1}, fmt::format("not valid JSON: {}", e.what()));
-    return core::fail(core::ErrorKind::parse, fmt::format("{}: cannot parse", file), diags);
-  }
+  auto parsed = core::parse_json_document(text, file);
+  if (!parsed) return std::unexpected(parsed.error());
+  const nlohmann::json j = std::move(*parsed);
   Plan p;
   auto number = [&](const nlohmann::json& o, const char* key, double& out, bool required) {
     if (!o.contains(key)) {
