@@ -10,8 +10,11 @@
 #include <cstdint>
 #include <exception>
 #include <limits>
+#include <mutex>
 #include <numbers>
 #include <queue>
+#include <span>
+#include <unordered_map>
 #include <utility>
 
 #include <boost/geometry/geometries/multi_polygon.hpp>
@@ -204,10 +207,57 @@ struct Router::Impl {
     double length_m = 0.0;
     std::size_t considered = 0;
   };
-  Search shortest(const Point& s, const Point& g, const std::vector<char>& blocked) const;
+  // What one query learns about the segments between its points (vertices, start, goal), kept
+  // for its many A* runs (growing working sets, alternatives): per segment, the keep-outs whose
+  // boxes it meets, each with its verdict once tested, and whether it leaves the inclusion. So a
+  // (segment, keep-out) test runs at most once per query, and only when the working set asks.
+  struct SegmentMemo {
+    struct Hit {
+      std::uint32_t shape;
+      std::int8_t enters;  // -1 not tested yet
+    };
+    struct Facts {
+      std::uint32_t begin = 0;
+      std::uint32_t count = 0;
+      std::int8_t leaves_inclusion = -1;  // -1 not tested yet
+    };
+    std::unordered_map<std::uint64_t, std::uint32_t> index;  // segment key -> facts
+    std::vector<Facts> facts;
+    std::vector<Hit> hits;
+  };
+  // Facts about vertex-to-vertex segments hold for every query: kept across queries (the planner
+  // keeps a router while the keep-outs stay the same, and asks it again every decision cycle),
+  // up to a bound on memory. Guarded, since `route` may run concurrently on one Router.
+  static constexpr std::size_t kSharedMemoMaxSegments = std::size_t{1} << 18;  // ~20 MiB
+  mutable std::mutex shared_memo_mutex;
+  mutable SegmentMemo shared_memo;
+  // Memo keys of the query's two free points (vertex ids come first).
+  std::uint32_t start_key() const { return static_cast<std::uint32_t>(vertices.size()); }
+  std::uint32_t goal_key() const { return static_cast<std::uint32_t>(vertices.size() + 1); }
+
+  Search shortest(const Point& s, const Point& g, const std::vector<char>& blocked,
+                  SegmentMemo& memo) const;
   Search astar(const Point& s, const Point& g, const std::vector<char>& in_set,
-               const std::vector<std::uint32_t>& set_list, const std::vector<char>& blocked) const;
-  bool visible(const Point& a, const Point& b, const std::vector<char>& in_set) const;
+               const std::vector<std::uint32_t>& set_list, const std::vector<char>& blocked,
+               SegmentMemo& memo) const;
+  // Segment (a, b), whose ends have memo keys ka and kb, enters no keep-out of the working set
+  // and stays inside the inclusion.
+  bool visible(const Point& a, const Point& b, std::uint32_t ka, std::uint32_t kb,
+               const std::vector<char>& in_set, SegmentMemo& memo) const;
+  // The keep-outs segment (a, b) enters, as `entered`, from the memo.
+  void entered(const Point& a, const Point& b, std::uint32_t ka, std::uint32_t kb,
+               SegmentMemo& memo, std::vector<std::uint32_t>& out) const;
+  // Runs f(facts, hits, lo, hi) on the memo entry of segment (a, b), created on first use: ends
+  // in one orientation (lower key first, so a fact never depends on which end a query reached
+  // first); the shared memo when both ends are vertices, else the query's.
+  template <typename F>
+  auto with_facts(const Point& a, const Point& b, std::uint32_t ka, std::uint32_t kb,
+                  SegmentMemo& local, F&& f) const;
+  bool enters(SegmentMemo::Hit& hit, const Point& lo, const Point& hi) const {
+    if (hit.enters < 0)
+      hit.enters = detail::segment_enters_interior(lo, hi, shapes[hit.shape].polygon) ? 1 : 0;
+    return hit.enters == 1;
+  }
   int winding(const std::vector<Point>& loop, const Point& p) const;
   bool same_homotopy(const std::vector<Point>& a, const std::vector<Point>& b) const;
 };
@@ -288,12 +338,56 @@ void Router::Impl::entered(const Point& a, const Point& b, std::vector<std::uint
     if (detail::segment_enters_interior(a, b, shapes[i].polygon)) out.push_back(i);
 }
 
-bool Router::Impl::visible(const Point& a, const Point& b, const std::vector<char>& in_set) const {
-  const Segment2 segment(a, b);
-  for (auto it = index.qbegin(bgi::intersects(segment)); it != index.qend(); ++it)
-    if (in_set[it->second] && detail::segment_enters_interior(a, b, shapes[it->second].polygon))
-      return false;
-  return !segment_leaves_inclusion(a, b);
+template <typename F>
+auto Router::Impl::with_facts(const Point& a, const Point& b, std::uint32_t ka, std::uint32_t kb,
+                              SegmentMemo& local, F&& f) const {
+  const bool swap = kb < ka;
+  const Point& lo = swap ? b : a;
+  const Point& hi = swap ? a : b;
+  const std::uint64_t key = swap ? (std::uint64_t{kb} << 32) | ka : (std::uint64_t{ka} << 32) | kb;
+  auto run = [&](SegmentMemo& memo) {
+    const auto [slot, fresh] =
+        memo.index.try_emplace(key, static_cast<std::uint32_t>(memo.facts.size()));
+    if (fresh) {
+      SegmentMemo::Facts facts;
+      facts.begin = static_cast<std::uint32_t>(memo.hits.size());
+      for (auto it = index.qbegin(bgi::intersects(Segment2(lo, hi))); it != index.qend(); ++it)
+        memo.hits.push_back({it->second, -1});
+      facts.count = static_cast<std::uint32_t>(memo.hits.size()) - facts.begin;
+      memo.facts.push_back(facts);
+    }
+    SegmentMemo::Facts& facts = memo.facts[slot->second];
+    return f(facts, std::span(memo.hits).subspan(facts.begin, facts.count), lo, hi);
+  };
+  if (std::max(ka, kb) < start_key()) {
+    const std::lock_guard lock(shared_memo_mutex);
+    if (shared_memo.facts.size() < kSharedMemoMaxSegments || shared_memo.index.count(key))
+      return run(shared_memo);
+  }
+  return run(local);
+}
+
+bool Router::Impl::visible(const Point& a, const Point& b, std::uint32_t ka, std::uint32_t kb,
+                           const std::vector<char>& in_set, SegmentMemo& memo) const {
+  return with_facts(a, b, ka, kb, memo,
+                    [&](SegmentMemo::Facts& facts, std::span<SegmentMemo::Hit> hits,
+                        const Point& lo, const Point& hi) {
+                      for (SegmentMemo::Hit& hit : hits)
+                        if (in_set[hit.shape] && enters(hit, lo, hi)) return false;
+                      if (facts.leaves_inclusion < 0)
+                        facts.leaves_inclusion = segment_leaves_inclusion(lo, hi) ? 1 : 0;
+                      return facts.leaves_inclusion == 0;
+                    });
+}
+
+void Router::Impl::entered(const Point& a, const Point& b, std::uint32_t ka, std::uint32_t kb,
+                           SegmentMemo& memo, std::vector<std::uint32_t>& out) const {
+  with_facts(
+      a, b, ka, kb, memo,
+      [&](SegmentMemo::Facts&, std::span<SegmentMemo::Hit> hits, const Point& lo, const Point& hi) {
+        for (SegmentMemo::Hit& hit : hits)
+          if (enters(hit, lo, hi)) out.push_back(hit.shape);
+      });
 }
 
 namespace {
@@ -326,7 +420,8 @@ struct Entry {
 Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
                                          const std::vector<char>& in_set,
                                          const std::vector<std::uint32_t>& set_list,
-                                         const std::vector<char>& blocked) const {
+                                         const std::vector<char>& blocked,
+                                         SegmentMemo& memo) const {
   // Nodes: 0 = start, 1 = goal, 2.. = the usable candidate vertices of the working set.
   std::vector<std::uint32_t> ids;  // node -> vertex id
   ids.push_back(kNone);
@@ -356,11 +451,16 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
   auto point_of = [&](std::uint32_t node) -> const Point& {
     return node == 0 ? s : node == 1 ? g : vertices[ids[node]].p;
   };
+  auto key_of = [&](std::uint32_t node) {
+    return node == 0 ? start_key() : node == 1 ? goal_key() : ids[node];
+  };
+  std::vector<double> to_goal(n);  // the heuristic, once per node
+  for (std::uint32_t w = 0; w < n; ++w) to_goal[w] = distance(point_of(w), g);
   std::vector<double> best(n, kInf);
   std::vector<std::uint32_t> parent(n, kNone);
   std::vector<char> closed(n, 0);
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
-  open.push({distance(s, g), 0.0, 0, kNone});
+  open.push({to_goal[0], 0.0, 0, kNone});
   Search out;
   while (!open.empty()) {
     const Entry e = open.top();
@@ -369,7 +469,7 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
     if (e.parent != kNone) {
       const Point& a = point_of(e.parent);
       const Point& b = point_of(e.node);
-      if (!visible(a, b, in_set)) continue;
+      if (!visible(a, b, key_of(e.parent), key_of(e.node), in_set, memo)) continue;
     }
     closed[e.node] = 1;
     best[e.node] = e.g;
@@ -383,7 +483,7 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
       if (uv && !tangent(*uv, wp)) continue;
       if (w >= 2 && !tangent(vertices[ids[w]], u)) continue;
       const double gw = e.g + distance(u, wp);
-      open.push({gw + distance(wp, g), gw, w, e.node});
+      open.push({gw + to_goal[w], gw, w, e.node});
     }
   }
   out.considered = n;
@@ -401,11 +501,12 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
 }
 
 Router::Impl::Search Router::Impl::shortest(const Point& s, const Point& g,
-                                            const std::vector<char>& blocked) const {
+                                            const std::vector<char>& blocked,
+                                            SegmentMemo& memo) const {
   std::vector<char> in_set(shapes.size(), 0);
   std::vector<std::uint32_t> set_list;
   std::vector<std::uint32_t> hit;
-  entered(s, g, hit);
+  entered(s, g, start_key(), goal_key(), memo, hit);
   for (;;) {
     bool added = false;
     for (std::uint32_t i : hit)
@@ -415,12 +516,16 @@ Router::Impl::Search Router::Impl::shortest(const Point& s, const Point& g,
         added = true;
       }
     std::sort(set_list.begin(), set_list.end());
-    Search result = astar(s, g, in_set, set_list, blocked);
+    Search result = astar(s, g, in_set, set_list, blocked, memo);
     result.considered = set_list.size();
     if (!result.found) return result;
     hit.clear();
+    // The path's memo keys: its ends are the start and the goal, its bends vertices.
+    auto key_at = [&](std::size_t k) {
+      return k == 0 ? start_key() : k + 1 == result.nodes.size() ? goal_key() : result.nodes[k];
+    };
     for (std::size_t k = 0; k + 1 < result.points.size(); ++k)
-      entered(result.points[k], result.points[k + 1], hit);
+      entered(result.points[k], result.points[k + 1], key_at(k), key_at(k + 1), memo, hit);
     bool fresh = false;
     for (std::uint32_t i : hit) fresh = fresh || !in_set[i];
     if (!fresh) return result;
@@ -556,45 +661,76 @@ core::Result<Router> Router::build(const Scene& scene, const RouterOptions& opti
   return Router(std::move(impl));
 }
 
-RouteResult Router::route(Point from, Point to, std::size_t alternatives) const {
-  const Impl& m = *impl_;
-  RouteResult result;
-  if (!finite(from) || !finite(to)) {
-    result.status = RouteStatus::invalid_input;
-    result.reason = "start or goal has a non-finite coordinate";
-    return result;
-  }
-  auto names = [&](const std::vector<std::uint32_t>& shapes) {
-    std::vector<std::string> out;
-    for (std::uint32_t i : shapes) out.push_back(m.scene.keep_outs[i].id);
-    return out;
+// The state of one query: the start (after its way out), the routes accepted so far, and the pool
+// of candidate searches from which the next alternative is drawn.
+struct RouteQuery::State {
+  const Router::Impl& m;
+  std::size_t max_alternatives;
+  RouteStatus status = RouteStatus::no_path;
+  std::string reason;
+  std::size_t searches = 0;
+  std::size_t polygons_considered = 0;
+  Point from{0, 0};
+  Point to{0, 0};
+  Point start{0, 0};
+  bool exit_leg = false;
+  std::vector<std::uint32_t> inside;
+  Router::Impl::SegmentMemo memo;
+  struct Candidate {
+    Router::Impl::Search search;
+    std::vector<char> blocked;
   };
+  std::vector<Candidate> pool;
+  std::vector<std::vector<char>> tried;
+  std::vector<Router::Impl::Search> accepted;
+  // Searches whose alternatives are still to be generated (done on the next call, so that the
+  // last route a caller takes costs no searches beyond its own).
+  std::vector<Candidate> to_expand;
+  std::size_t produced = 0;
+
+  State(const Router::Impl& impl, std::size_t alternatives)
+      : m(impl), max_alternatives(alternatives) {}
+
+  void begin(Point from_point, Point to_point);
+  Route finish(const Router::Impl::Search& search) const;
+  void expand(const Candidate& c);
+  std::optional<Route> next();
+};
+
+void RouteQuery::State::begin(Point from_point, Point to_point) {
+  from = from_point;
+  to = to_point;
+  if (!finite(from) || !finite(to)) {
+    status = RouteStatus::invalid_input;
+    reason = "start or goal has a non-finite coordinate";
+    return;
+  }
   // The goal: never inside a keep-out or outside the inclusion.
   if (auto in = m.containing(to); !in.empty()) {
-    result.status = RouteStatus::goal_blocked;
-    result.reason = fmt::format("goal is inside keep-out '{}' (grown by {} m)",
-                                m.scene.keep_outs[in.front()].id, m.options.margin_m);
-    return result;
+    status = RouteStatus::goal_blocked;
+    reason = fmt::format("goal is inside keep-out '{}' (grown by {} m)",
+                         m.scene.keep_outs[in.front()].id, m.options.margin_m);
+    return;
   }
   if (m.outside_inclusion(to)) {
-    result.status = RouteStatus::goal_blocked;
-    result.reason = fmt::format("goal is outside the inclusion area '{}' (shrunk by {} m)",
-                                m.scene.inclusion_id, m.options.margin_m);
-    return result;
+    status = RouteStatus::goal_blocked;
+    reason = fmt::format("goal is outside the inclusion area '{}' (shrunk by {} m)",
+                         m.scene.inclusion_id, m.options.margin_m);
+    return;
   }
   // The start: leave by the shortest straight way out when it is inside.
-  Point start = from;
-  std::vector<std::uint32_t> inside = m.containing(from);
+  start = from;
+  inside = m.containing(from);
   const bool outside = m.outside_inclusion(from);
-  bool exit_leg = false;
+  exit_leg = false;
   if (!inside.empty() || outside) {
     const std::string where =
         !inside.empty() ? fmt::format("inside keep-out '{}'", m.scene.keep_outs[inside.front()].id)
                         : fmt::format("outside the inclusion area '{}'", m.scene.inclusion_id);
     if (m.options.start_policy == StartPolicy::reject) {
-      result.status = RouteStatus::start_blocked;
-      result.reason = fmt::format("start is {}", where);
-      return result;
+      status = RouteStatus::start_blocked;
+      reason = fmt::format("start is {}", where);
+      return;
     }
     std::vector<std::pair<double, Point>> candidates;
     auto add_ring_candidates = [&](const auto& ring) {
@@ -629,81 +765,89 @@ RouteResult Router::route(Point from, Point to, std::size_t alternatives) const 
       }
     }
     if (!found) {
-      result.status = RouteStatus::start_blocked;
-      result.reason = fmt::format("start is {} and has no straight way out", where);
-      return result;
+      status = RouteStatus::start_blocked;
+      reason = fmt::format("start is {} and has no straight way out", where);
+      return;
     }
     exit_leg = true;
   }
 
-  auto finish = [&](const Impl::Search& search) {
-    Route route;
-    if (exit_leg) {
-      route.points.push_back(from);
-      route.exit_leg = true;
-      route.exited = names(inside);
-    }
-    for (const Point& p : search.points)
-      if (route.points.empty() ||
-          !(route.points.back().x() == p.x() && route.points.back().y() == p.y()))
-        route.points.push_back(p);
-    if (route.points.size() == 1) route.points.push_back(route.points.front());
-    for (std::size_t k = 0; k + 1 < route.points.size(); ++k)
-      route.length_m += distance(route.points[k], route.points[k + 1]);
-    for (std::uint32_t v : search.nodes)
-      if (v != kNone && m.vertices[v].shape < m.keep_out_count)
-        route.wrapped.push_back(m.vertices[v].shape);
-    std::sort(route.wrapped.begin(), route.wrapped.end());
-    route.wrapped.erase(std::unique(route.wrapped.begin(), route.wrapped.end()),
-                        route.wrapped.end());
-    return route;
-  };
-
   std::vector<char> none(m.vertices.size(), 0);
-  Impl::Search best = m.shortest(start, to, none);
-  result.searches = 1;
-  result.polygons_considered = best.considered;
+  Router::Impl::Search best = m.shortest(start, to, none, memo);
+  searches = 1;
+  polygons_considered = best.considered;
   if (!best.found) {
-    result.status = RouteStatus::no_path;
-    result.reason = fmt::format("no path: start and goal are separated by keep-outs (margin {} m)",
-                                m.options.margin_m);
-    return result;
+    status = RouteStatus::no_path;
+    reason = fmt::format("no path: start and goal are separated by keep-outs (margin {} m)",
+                         m.options.margin_m);
+    return;
   }
-  result.status = RouteStatus::found;
-  result.routes.push_back(finish(best));
+  status = RouteStatus::found;
+  accepted.push_back(best);
+  to_expand.push_back({std::move(best), std::move(none)});
+}
 
-  if (alternatives == 0) return result;
-  // Alternatives: block, one wrapped keep-out at a time, the vertices at which a route bends
-  // around it; keep candidates homotopy-distinct from every accepted route.
-  struct Candidate {
-    Impl::Search search;
-    std::vector<char> blocked;
+Route RouteQuery::State::finish(const Router::Impl::Search& search) const {
+  auto names = [&](const std::vector<std::uint32_t>& shapes) {
+    std::vector<std::string> out;
+    for (std::uint32_t i : shapes) out.push_back(m.scene.keep_outs[i].id);
+    return out;
   };
-  std::vector<Candidate> pool;
-  std::vector<std::vector<char>> tried;
-  std::vector<Impl::Search> accepted_searches{best};
-  const std::size_t budget = 4 * (alternatives + 1) + 4;
-  auto expand = [&](const Impl::Search& search, const std::vector<char>& blocked) {
-    std::vector<std::uint32_t> shapes_bent;
-    for (std::uint32_t v : search.nodes)
-      if (v != kNone) shapes_bent.push_back(m.vertices[v].shape);
-    std::sort(shapes_bent.begin(), shapes_bent.end());
-    shapes_bent.erase(std::unique(shapes_bent.begin(), shapes_bent.end()), shapes_bent.end());
-    for (std::uint32_t shape : shapes_bent) {
-      if (result.searches >= budget) return;
-      std::vector<char> next = blocked;
-      for (std::uint32_t v : search.nodes)
-        if (v != kNone && m.vertices[v].shape == shape) next[v] = 1;
-      if (std::find(tried.begin(), tried.end(), next) != tried.end()) continue;
-      tried.push_back(next);
-      Impl::Search s = m.shortest(start, to, next);
-      ++result.searches;
-      result.polygons_considered = std::max(result.polygons_considered, s.considered);
-      if (s.found) pool.push_back({std::move(s), std::move(next)});
-    }
-  };
-  expand(best, none);
-  while (result.routes.size() < alternatives + 1 && !pool.empty()) {
+  Route route;
+  if (exit_leg) {
+    route.points.push_back(from);
+    route.exit_leg = true;
+    route.exited = names(inside);
+  }
+  for (const Point& p : search.points)
+    if (route.points.empty() ||
+        !(route.points.back().x() == p.x() && route.points.back().y() == p.y()))
+      route.points.push_back(p);
+  if (route.points.size() == 1) route.points.push_back(route.points.front());
+  for (std::size_t k = 0; k + 1 < route.points.size(); ++k)
+    route.length_m += distance(route.points[k], route.points[k + 1]);
+  for (std::uint32_t v : search.nodes)
+    if (v != kNone && m.vertices[v].shape < m.keep_out_count)
+      route.wrapped.push_back(m.vertices[v].shape);
+  std::sort(route.wrapped.begin(), route.wrapped.end());
+  route.wrapped.erase(std::unique(route.wrapped.begin(), route.wrapped.end()), route.wrapped.end());
+  return route;
+}
+
+// Alternatives: block, one wrapped keep-out at a time, the vertices at which a route bends around
+// it; keep candidates homotopy-distinct from every accepted route.
+void RouteQuery::State::expand(const Candidate& c) {
+  const std::size_t budget = 4 * (max_alternatives + 1) + 4;
+  std::vector<std::uint32_t> shapes_bent;
+  for (std::uint32_t v : c.search.nodes)
+    if (v != kNone) shapes_bent.push_back(m.vertices[v].shape);
+  std::sort(shapes_bent.begin(), shapes_bent.end());
+  shapes_bent.erase(std::unique(shapes_bent.begin(), shapes_bent.end()), shapes_bent.end());
+  for (std::uint32_t shape : shapes_bent) {
+    if (searches >= budget) return;
+    std::vector<char> next = c.blocked;
+    for (std::uint32_t v : c.search.nodes)
+      if (v != kNone && m.vertices[v].shape == shape) next[v] = 1;
+    if (std::find(tried.begin(), tried.end(), next) != tried.end()) continue;
+    tried.push_back(next);
+    Router::Impl::Search s = m.shortest(start, to, next, memo);
+    ++searches;
+    polygons_considered = std::max(polygons_considered, s.considered);
+    if (s.found) pool.push_back({std::move(s), std::move(next)});
+  }
+}
+
+std::optional<Route> RouteQuery::State::next() {
+  if (status != RouteStatus::found) return std::nullopt;
+  if (produced == 0) {
+    ++produced;
+    return finish(accepted.front());
+  }
+  if (produced > max_alternatives) return std::nullopt;
+  for (;;) {
+    for (const Candidate& c : to_expand) expand(c);
+    to_expand.clear();
+    if (pool.empty()) return std::nullopt;
     auto it =
         std::min_element(pool.begin(), pool.end(), [](const Candidate& a, const Candidate& b) {
           return a.search.length_m < b.search.length_m;
@@ -711,17 +855,44 @@ RouteResult Router::route(Point from, Point to, std::size_t alternatives) const 
     Candidate c = std::move(*it);
     pool.erase(it);
     bool distinct = true;
-    for (const Impl::Search& a : accepted_searches)
+    for (const Router::Impl::Search& a : accepted)
       if (m.same_homotopy(a.points, c.search.points)) {
         distinct = false;
         break;
       }
+    to_expand.push_back(c);
     if (distinct) {
-      result.routes.push_back(finish(c.search));
-      accepted_searches.push_back(c.search);
+      accepted.push_back(c.search);
+      ++produced;
+      return finish(c.search);
     }
-    expand(c.search, c.blocked);
   }
+}
+
+RouteQuery::RouteQuery(std::unique_ptr<State> state) : state_(std::move(state)) {}
+RouteQuery::RouteQuery(RouteQuery&&) noexcept = default;
+RouteQuery& RouteQuery::operator=(RouteQuery&&) noexcept = default;
+RouteQuery::~RouteQuery() = default;
+RouteStatus RouteQuery::status() const { return state_->status; }
+const std::string& RouteQuery::reason() const { return state_->reason; }
+std::optional<Route> RouteQuery::next() { return state_->next(); }
+std::size_t RouteQuery::searches() const { return state_->searches; }
+std::size_t RouteQuery::polygons_considered() const { return state_->polygons_considered; }
+
+RouteQuery Router::query(Point from, Point to, std::size_t max_alternatives) const {
+  auto state = std::make_unique<RouteQuery::State>(*impl_, max_alternatives);
+  state->begin(from, to);
+  return RouteQuery(std::move(state));
+}
+
+RouteResult Router::route(Point from, Point to, std::size_t alternatives) const {
+  RouteQuery q = query(from, to, alternatives);
+  RouteResult result;
+  result.status = q.status();
+  result.reason = q.reason();
+  while (auto r = q.next()) result.routes.push_back(std::move(*r));
+  result.searches = q.searches();
+  result.polygons_considered = q.polygons_considered();
   return result;
 }
 

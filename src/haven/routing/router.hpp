@@ -99,14 +99,20 @@ struct RouteResult {
   std::size_t searches = 0;
 };
 
+class RouteQuery;
+
 class Router {
  public:
+  struct Impl;  // opaque; named here so that a RouteQuery can hold on to it
   // Grows the scene; fails (ErrorKind::usage) on a negative or non-finite margin or non-finite
   // coordinates.
   static core::Result<Router> build(const Scene& scene, const RouterOptions& options = {});
 
   // The shortest route and up to `alternatives` more.
   RouteResult route(Point from, Point to, std::size_t alternatives = 0) const;
+  // The same routes one at a time, computed only when asked for (see RouteQuery). The query
+  // refers to this Router, which must outlive it.
+  RouteQuery query(Point from, Point to, std::size_t max_alternatives) const;
 
   // The grown keep-outs (index = scene index; empty polygon when dropped) and the shrunk inclusion.
   const std::vector<Polygon>& grown_keep_outs() const;
@@ -119,9 +125,33 @@ class Router {
   ~Router();
 
  private:
-  struct Impl;
   explicit Router(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
+};
+
+// One start and goal: the routes of Router::route (the shortest, then up to `max_alternatives`
+// alternatives, in the same order), produced one at a time. A caller that takes the first route
+// it can use pays for no alternative search. Not copyable; not for concurrent use.
+class RouteQuery {
+ public:
+  // found as soon as a shortest route exists; otherwise why there is none (and `next` gives none).
+  RouteStatus status() const;
+  const std::string& reason() const;
+  // The next route, or nullopt when there are no more.
+  std::optional<Route> next();
+  // Work done so far, for benchmarks and traces.
+  std::size_t searches() const;
+  std::size_t polygons_considered() const;
+
+  RouteQuery(RouteQuery&&) noexcept;
+  RouteQuery& operator=(RouteQuery&&) noexcept;
+  ~RouteQuery();
+
+ private:
+  friend class Router;
+  struct State;
+  explicit RouteQuery(std::unique_ptr<State> state);
+  std::unique_ptr<State> state_;
 };
 
 // Exact geometric predicates the router is built on (exposed for the world adapter and tests).

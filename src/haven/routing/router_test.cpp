@@ -398,6 +398,17 @@ Polygon random_star(double cx, double cy, double r, bool convex) {
   return p;
 }
 
+bool same_points(const std::vector<Route>& a, const std::vector<Route>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].points.size() != b[i].points.size()) return false;
+    for (std::size_t k = 0; k < a[i].points.size(); ++k)
+      if (a[i].points[k].x() != b[i].points[k].x() || a[i].points[k].y() != b[i].points[k].y())
+        return false;
+  }
+  return true;
+}
+
 RC_GTEST_PROP(Router, MatchesTheBruteForceShortestPathOnRandomScenes, ()) {
   Scene scene;
   const int n = *rc::gen::inRange(1, 4);
@@ -458,6 +469,24 @@ RC_GTEST_PROP(Router, MatchesTheBruteForceShortestPathOnRandomScenes, ()) {
   for (std::size_t i = 0; i < r.routes.size(); ++i)
     for (std::size_t j = i + 1; j < r.routes.size(); ++j)
       RC_ASSERT(!homotopic(r.routes[i].points, r.routes[j].points, grown));
+
+  // What a router keeps between queries (facts about vertex-to-vertex segments) never changes an
+  // answer: a router of the same scene that has answered other queries first gives the same
+  // routes, bit for bit; and so does the lazy query, one route at a time.
+  auto warm = Router::build(scene, RouterOptions{.margin_m = margin});
+  RC_ASSERT(warm.has_value());
+  for (int k = 0; k < 3; ++k) {
+    const auto a = free_point(), b = free_point();
+    if (a && b) (void)warm->route(*a, *b, 2);
+  }
+  (void)warm->route(g, s, 2);
+  const RouteResult again = warm->route(s, g, 2);
+  RC_ASSERT(again.status == r.status);
+  RC_ASSERT(same_points(again.routes, r.routes));
+  RouteQuery query = router.query(s, g, 2);
+  std::vector<Route> lazy;
+  while (auto next = query.next()) lazy.push_back(std::move(*next));
+  RC_ASSERT(same_points(lazy, r.routes));
 }
 
 RC_GTEST_PROP(Router, AStartInsideAlwaysLeavesStraightToTheNearestFreeBoundaryPoint, ()) {

@@ -18,6 +18,20 @@ double distance_to_segment(const Point& p, const Point& a, const Point& b) {
 
 namespace {
 
+// Squared distance from p to segment ab: the tolerance tests compare it with kEpsM squared, so
+// the hot loops need no square root (hypot was a fifth of a planning decision).
+double squared_distance_to_segment(const Point& p, const Point& a, const Point& b) {
+  const Point c = closest_on_segment(p, a, b);
+  const double dx = p.x() - c.x(), dy = p.y() - c.y();
+  return dx * dx + dy * dy;
+}
+
+constexpr double kEpsM2 = kEpsM * kEpsM;
+
+}  // namespace
+
+namespace {
+
 template <typename Ring, typename F>
 void for_each_edge(const Polygon& polygon, F&& f) {
   auto ring_edges = [&](const auto& ring) {
@@ -57,7 +71,7 @@ void crossing_params(const Point& a, const Point& b, const Polygon& polygon, Par
       if (t > 0.0 && t < 1.0 && u >= 0.0 && u <= 1.0) params.push(t);
     }
     // A vertex on (or within kEpsM of) the segment: a touch, or an end of a collinear overlap.
-    if (distance_to_segment(c, a, b) <= kEpsM) {
+    if (squared_distance_to_segment(c, a, b) <= kEpsM2) {
       const double t = (qx * rx + qy * ry) / len2;
       if (t > 0.0 && t < 1.0) params.push(t);
     }
@@ -79,12 +93,29 @@ double distance_to_boundary(const Point& p, const Polygon& polygon) {
   return best;
 }
 
+namespace {
+
+// Within kEpsM of some edge; stops at the first such edge.
+bool near_boundary(const Point& p, const Polygon& polygon) {
+  auto ring_near = [&](const auto& ring) {
+    for (std::size_t i = 0; i + 1 < ring.size(); ++i)
+      if (squared_distance_to_segment(p, ring[i], ring[i + 1]) <= kEpsM2) return true;
+    return false;
+  };
+  if (ring_near(polygon.outer())) return true;
+  for (const auto& ring : polygon.inners())
+    if (ring_near(ring)) return true;
+  return false;
+}
+
+}  // namespace
+
 bool strictly_inside(const Point& p, const Polygon& polygon) {
-  return inside_raw(p, polygon) && distance_to_boundary(p, polygon) > kEpsM;
+  return inside_raw(p, polygon) && !near_boundary(p, polygon);
 }
 
 bool inside_or_on(const Point& p, const Polygon& polygon) {
-  return inside_raw(p, polygon) || distance_to_boundary(p, polygon) <= kEpsM;
+  return inside_raw(p, polygon) || near_boundary(p, polygon);
 }
 
 bool segment_enters_interior(const Point& a, const Point& b, const Polygon& polygon) {
