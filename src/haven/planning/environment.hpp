@@ -4,8 +4,11 @@
 // queries; world_adapter.hpp implements them with the world's indexes, the router and the
 // prognostics battery model. Tests may implement them with toy geometry. No implementation may
 // read a clock or do I/O.
+#include <cstddef>
+#include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "haven/planning/types.hpp"
@@ -56,6 +59,28 @@ struct Route {
   bool stored = false;           // an emergency route kept with the site
 };
 
+// Candidate routes to one site, one at a time, in the order of Airspace::routes. A generated
+// route costs router searches, so the divert schema takes only as many as the search wants.
+class RouteSource {
+ public:
+  virtual ~RouteSource() = default;
+  virtual std::optional<Route> next() = 0;
+};
+
+// A RouteSource over routes made beforehand.
+class ListedRoutes final : public RouteSource {
+ public:
+  explicit ListedRoutes(std::vector<Route> routes) : routes_(std::move(routes)) {}
+  std::optional<Route> next() override {
+    if (next_ >= routes_.size()) return std::nullopt;
+    return std::move(routes_[next_++]);
+  }
+
+ private:
+  std::vector<Route> routes_;
+  std::size_t next_ = 0;
+};
+
 class Airspace {
  public:
   virtual ~Airspace() = default;
@@ -76,9 +101,10 @@ class Airspace {
   // Landing sites by increasing horizontal distance from `from`.
   virtual std::vector<LandingSiteInfo> landing_sites(const Position& from) const = 0;
   // Candidate routes to a site: stored emergency routes first, then generated ones around the
-  // keep-outs active at t_s. Points are at `cruise_agl_m` above terrain except the last.
-  virtual std::vector<Route> routes(const LandingSiteInfo& site, const Position& from, double t_s,
-                                    double cruise_agl_m) const = 0;
+  // keep-outs active at t_s, shortest first. Points are at `cruise_agl_m` above terrain except
+  // the last. The source may refer to this Airspace, which must outlive it.
+  virtual std::unique_ptr<RouteSource> routes(const LandingSiteInfo& site, const Position& from,
+                                              double t_s, double cruise_agl_m) const = 0;
 };
 
 // Battery prediction of one flight segment, nominal and pessimistic corner together.

@@ -410,29 +410,25 @@ class DivertSchema final : public Schema {
           return;
         continue;
       }
+      // Routes are pulled one at a time: the router searches for an alternative only when the
+      // search still wants candidates for this site (best mode, or every earlier one rejected).
       auto routes = ctx.airspace.routes(site, node.state.position, node.state.t_s, cruise);
-      if (routes.size() > ctx.options.max_routes_per_site)
-        routes.resize(ctx.options.max_routes_per_site);
-      if (routes.empty()) {
-        if (emit(not_applicable(
-                args, why("no_route", fmt::format("no route to {} avoids the keep-outs", site.id),
-                          node))))
-          return;
-        continue;
-      }
-      for (const auto& route : routes) {
+      std::size_t offered = 0;
+      for (; offered < ctx.options.max_routes_per_site; ++offered) {
+        auto route = routes->next();
+        if (!route) break;
         Candidate c;
         c.args = args;
-        c.args["route"] = route.id;
-        if (route.points.empty()) {
+        c.args["route"] = route->id;
+        if (route->points.empty()) {
           c.not_applicable = why("no_route", "empty route", node);
           if (emit(std::move(c))) return;
           continue;
         }
         // Climb (or descend) to the route's height over the current spot first when the
         // aircraft is outside the band; then the route; then the landing.
-        for (const auto& p : route.points)
-          c.outcome.actions.push_back({ActionKind::go_to, route.id, p, 0, false});
+        for (const auto& p : route->points)
+          c.outcome.actions.push_back({ActionKind::go_to, route->id, p, 0, false});
         Action land;
         land.kind = ActionKind::land;
         land.label = site.id;
@@ -442,9 +438,14 @@ class DivertSchema final : public Schema {
         c.outcome.severity = 2;
         c.outcome.next = node.next;
         c.outcome.site = site.id;
-        c.outcome.route = route.id;
+        c.outcome.route = route->id;
         if (emit(std::move(c))) return;
       }
+      if (offered == 0 &&
+          emit(not_applicable(
+              args,
+              why("no_route", fmt::format("no route to {} avoids the keep-outs", site.id), node))))
+        return;
     }
   }
 };

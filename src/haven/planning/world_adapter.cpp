@@ -170,63 +170,103 @@ std::vector<LandingSiteInfo> WorldAirspace::landing_sites(const Position& from) 
   return out;
 }
 
-std::vector<Route> WorldAirspace::routes(const LandingSiteInfo& site, const Position& from,
-                                         double t_s, double cruise_agl_m) const {
-  std::vector<Route> out;
-  const world::LandingSite* s = world_.find_site(site.id);
-  if (!s) return out;
-  auto above = [&](double e, double n, double alt_floor) {
-    return Position{e, n, std::max(alt_floor, terrain_amsl_m(e, n) + cruise_agl_m)};
-  };
-  for (const auto& r : s->routes) {
-    Route route;
-    route.id = fmt::format("{}/stored:{}", site.id, r.name);
-    route.stored = true;
-    for (const auto& p : r.points)
-      route.points.push_back(above(p.enu.x(), p.enu.y(), p.alt_amsl_m));
-    if (route.points.empty() ||
-        std::hypot(route.points.back().east_m - site.position.east_m,
-                   route.points.back().north_m - site.position.north_m) > 1.0)
-      route.points.push_back(above(site.position.east_m, site.position.north_m, 0));
-    out.push_back(std::move(route));
-  }
-  // Generated routes around the keep-outs that matter at this time and height (routing's
-  // world adapter). Fences that a function opens are left out, so a generated route may cross
-  // them and the planner's fence check says which function the crossing needs (the paper's
-  // "flying over the fence would require LIDAR precision navigation").
-  const double cruise_amsl = terrain_amsl_m(from.east_m, from.north_m) + cruise_agl_m;
+std::shared_ptr<const routing::Router> WorldAirspace::router_for(double cruise_amsl_m,
+                                                                 double t_s) const {
+  // Fences that a function opens are left out, so a generated route may cross them and the
+  // planner's fence check says which function the crossing needs (the paper's "flying over the
+  // fence would require LIDAR precision navigation").
   routing::WorldSceneOptions scene_options;
   for (const auto& f : world_.fences())
     if (!f.requires_function.empty()) scene_options.available_functions.insert(f.requires_function);
   scene_options.inclusion = routing::InclusionSource::none;
   scene_options.until_s = t_s + options_.horizon_s;
   const routing::Scene scene =
-      routing::keep_outs_from_world(world_, cruise_amsl, t_s, scene_options);
+      routing::keep_outs_from_world(world_, cruise_amsl_m, t_s, scene_options);
   std::vector<std::string> key;
   for (const auto& k : scene.keep_outs) key.push_back(k.id);
   auto it = routers_.find(key);
   if (it == routers_.end()) {
     auto built = routing::Router::build(scene, {options_.route_margin_m});
-    std::shared_ptr<routing::Router> router;
-    if (built) router = std::make_shared<routing::Router>(std::move(*built));
-    it = routers_.emplace(key, router).first;
+    std::shared_ptr<const routing::Router> router;
+    if (built) router = std::make_shared<const routing::Router>(std::move(*built));
+    it = routers_.emplace(std::move(key), std::move(router)).first;
   }
-  if (!it->second) return out;
-  const auto result = it->second->route(routing::Point{from.east_m, from.north_m},
-                                        routing::Point{site.position.east_m, site.position.north_m},
-                                        options_.route_alternatives);
-  if (result.status != routing::RouteStatus::found) return out;
-  for (std::size_t k = 0; k < result.routes.size(); ++k) {
+  return it->second;
+}
+
+// A site's stored routes, then the generated ones (routing's world adapter: around the keep-outs
+// that matter at this time and height), the router asked only when the stored ones are used up
+// and for an alternative only when one is pulled.
+class WorldAirspace::SiteRoutes final : public RouteSource {
+ public:
+  SiteRoutes(const WorldAirspace& airspace, const world::LandingSite& site,
+             const LandingSiteInfo& info, const Position& from, double t_s, double cruise_agl_m)
+      : airspace_(airspace),
+        site_(site),
+        info_(info),
+        from_(from),
+        t_s_(t_s),
+        cruise_agl_m_(cruise_agl_m) {}
+
+  std::optional<Route> next() override {
+    if (next_stored_ < site_.routes.size()) return stored(site_.routes[next_stored_++]);
+    if (!query_) {
+      const double cruise_amsl =
+          airspace_.terrain_amsl_m(from_.east_m, from_.north_m) + cruise_agl_m_;
+      router_ = airspace_.router_for(cruise_amsl, t_s_);
+      if (!router_) return std::nullopt;
+      query_.emplace(router_->query(routing::Point{from_.east_m, from_.north_m},
+                                    routing::Point{info_.position.east_m, info_.position.north_m},
+                                    airspace_.options_.route_alternatives));
+    }
+    auto generated = query_->next();
+    if (!generated) return std::nullopt;
     Route route;
-    route.id = fmt::format("{}/generated:{}", site.id, k);
-    const auto& pts = result.routes[k].points;
+    route.id = fmt::format("{}/generated:{}", info_.id, next_generated_++);
+    const auto& pts = generated->points;
     for (std::size_t i = 1; i < pts.size(); ++i)
       route.points.push_back(above(pts[i].x(), pts[i].y(), 0));
     if (route.points.empty())
-      route.points.push_back(above(site.position.east_m, site.position.north_m, 0));
-    out.push_back(std::move(route));
+      route.points.push_back(above(info_.position.east_m, info_.position.north_m, 0));
+    return route;
   }
-  return out;
+
+ private:
+  Position above(double e, double n, double alt_floor) const {
+    return Position{e, n, std::max(alt_floor, airspace_.terrain_amsl_m(e, n) + cruise_agl_m_)};
+  }
+
+  Route stored(const world::EmergencyRoute& r) const {
+    Route route;
+    route.id = fmt::format("{}/stored:{}", info_.id, r.name);
+    route.stored = true;
+    for (const auto& p : r.points)
+      route.points.push_back(above(p.enu.x(), p.enu.y(), p.alt_amsl_m));
+    if (route.points.empty() ||
+        std::hypot(route.points.back().east_m - info_.position.east_m,
+                   route.points.back().north_m - info_.position.north_m) > 1.0)
+      route.points.push_back(above(info_.position.east_m, info_.position.north_m, 0));
+    return route;
+  }
+
+  const WorldAirspace& airspace_;
+  const world::LandingSite& site_;
+  LandingSiteInfo info_;
+  Position from_;
+  double t_s_;
+  double cruise_agl_m_;
+  std::size_t next_stored_ = 0;
+  std::size_t next_generated_ = 0;
+  std::shared_ptr<const routing::Router> router_;  // keeps the query's router alive
+  std::optional<routing::RouteQuery> query_;
+};
+
+std::unique_ptr<RouteSource> WorldAirspace::routes(const LandingSiteInfo& site,
+                                                   const Position& from, double t_s,
+                                                   double cruise_agl_m) const {
+  const world::LandingSite* s = world_.find_site(site.id);
+  if (!s) return std::make_unique<ListedRoutes>(std::vector<Route>{});
+  return std::make_unique<SiteRoutes>(*this, *s, site, from, t_s, cruise_agl_m);
 }
 
 PrognosticsEnergy::PrognosticsEnergy(const prognostics::Aircraft& aircraft)

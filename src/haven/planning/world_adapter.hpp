@@ -41,17 +41,22 @@ class WorldAirspace final : public Airspace {
   std::vector<FenceCrossing> fence_crossings(const Leg& leg) const override;
   std::vector<std::string> foreign_volumes_at(const Position& p, double t_s) const override;
   std::vector<LandingSiteInfo> landing_sites(const Position& from) const override;
-  std::vector<Route> routes(const LandingSiteInfo& site, const Position& from, double t_s,
-                            double cruise_agl_m) const override;
+  std::unique_ptr<RouteSource> routes(const LandingSiteInfo& site, const Position& from, double t_s,
+                                      double cruise_agl_m) const override;
 
   const world::World& world() const { return world_; }
 
  private:
+  class SiteRoutes;
+  // The router for the keep-outs that matter at this height and time (null when it cannot be
+  // built), from the cache or built now.
+  std::shared_ptr<const routing::Router> router_for(double cruise_amsl_m, double t_s) const;
+
   const world::World& world_;
   AirspaceOptions options_;
   bool has_own_volume_ = false;
   // Routers by the set of keep-outs they were built for (built once per decision and set).
-  mutable std::map<std::vector<std::string>, std::shared_ptr<routing::Router>> routers_;
+  mutable std::map<std::vector<std::string>, std::shared_ptr<const routing::Router>> routers_;
 };
 
 class PrognosticsEnergy final : public EnergyModel {

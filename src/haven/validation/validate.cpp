@@ -6,6 +6,7 @@
 
 #include <boost/geometry/algorithms/covered_by.hpp>
 #include <boost/geometry/algorithms/within.hpp>
+#include <boost/geometry/geometries/linestring.hpp>
 #include <fmt/format.h>
 
 namespace haven::validation {
@@ -168,9 +169,8 @@ Report validate(const planning::Plan& plan, const world::World& world,
   // The volumes the plan starts inside may be left on the first moving leg.
   const world::FlightPoint start_fp{world::Point2{plan.start.east_m, plan.start.north_m},
                                     plan.start.alt_amsl_m, plan.start_t_s};
-  std::set<std::size_t> start_inside;
-  if (finite(plan.start))
-    for (std::size_t i : world.volumes_at(start_fp)) start_inside.insert(i);
+  std::vector<std::size_t> start_inside;  // sorted (volumes_at sorts)
+  if (finite(plan.start)) start_inside = world.volumes_at(start_fp);
   bool has_own = false;
   for (const auto& v : world.volumes())
     if (v.kind == world::VolumeKind::own_operating) has_own = true;
@@ -185,11 +185,14 @@ Report validate(const planning::Plan& plan, const world::World& world,
   bool left_start_volumes = start_inside.empty();
   std::vector<prognostics::Segment> segments;
   double hover_after_s = 0;
+  std::vector<char> fence_matters;
 
+  // What the aircraft can do changes only when a reconfiguration adds a recovery.
+  Belief belief = believe(model, health, recoveries);
   for (std::size_t i = 0; i < plan.steps.size(); ++i) {
     const Step& st = plan.steps[i];
-    if (st.kind == StepKind::reconfigure) recoveries.insert(st.label);
-    const Belief belief = believe(model, health, recoveries);
+    if (st.kind == StepKind::reconfigure && recoveries.insert(st.label).second)
+      belief = believe(model, health, recoveries);
     const double floor = std::max(opt.min_agl_m, belief.floor_agl_m);
     const double ceiling = std::min(opt.max_agl_m, belief.ceiling_agl_m);
     if (!finite(st.position) || !std::isfinite(st.t_s)) {
@@ -262,14 +265,37 @@ Report validate(const planning::Plan& plan, const world::World& world,
       segments.push_back({dt, 0, 0});
     }
 
+    // Fences this leg cannot violate, decided once for the whole leg by Boost.Geometry: an
+    // exclusion whose box the leg's box misses, an inclusion that covers the whole leg. The
+    // samples test only the others.
+    fence_matters.assign(world.fences().size(), 1);
+    if (!samples.empty()) {
+      const world::Point2 from_xy{samples.front().p.east_m, samples.front().p.north_m};
+      const world::Point2 to_xy{samples.back().p.east_m, samples.back().p.north_m};
+      const bg::model::linestring<world::Point2> leg{from_xy, to_xy};
+      const auto leg_box = bg::return_envelope<world::Box2>(leg);
+      for (std::size_t k = 0; k < world.fences().size(); ++k) {
+        const auto& fp = world.fences()[k].footprint;
+        if (fp.shape != world::Shape::polygon) continue;
+        if (world.fences()[k].inclusion)
+          fence_matters[k] =
+              !(bg::covered_by(from_xy, fp.enu_polygon) && bg::covered_by(to_xy, fp.enu_polygon) &&
+                ((from_xy.x() == to_xy.x() && from_xy.y() == to_xy.y()) ||
+                 bg::covered_by(leg, fp.enu_polygon)));
+        else
+          fence_matters[k] = bg::intersects(leg_box, fp.enu_box);
+      }
+    }
     for (const auto& smp : samples) {
       if (++rep.samples > opt.max_samples) {
         violate("timeline", "the plan is too long to check", smp.p, smp.t_s, i);
         return rep;
       }
       const world::Point2 xy{smp.p.east_m, smp.p.north_m};
-      if (std::hypot(smp.p.east_m - plan.start.east_m, smp.p.north_m - plan.start.north_m) > 1.0)
-        moved_horizontally = true;
+      if (!moved_horizontally) {
+        const double de = smp.p.east_m - plan.start.east_m, dn = smp.p.north_m - plan.start.north_m;
+        moved_horizontally = de * de + dn * dn > 1.0;  // farther than 1 m
+      }
       const double ground = world.terrain_amsl_m(xy);
       const double agl = smp.p.alt_amsl_m - ground;
       const bool final_descent = landing && dh < 1.0;
@@ -289,15 +315,15 @@ Report validate(const planning::Plan& plan, const world::World& world,
           violate("obstacle", fmt::format("inside obstacle {}", o.id), smp.p, smp.t_s, i);
       bool in_own = false;
       const world::FlightPoint fp{xy, smp.p.alt_amsl_m, smp.t_s};
-      std::set<std::size_t> in_now;
-      for (std::size_t vi : world.volumes_at(fp)) {
+      const std::vector<std::size_t> in_now = world.volumes_at(fp);  // sorted
+      for (std::size_t vi : in_now) {
         const auto& v = world.volumes()[vi];
-        in_now.insert(vi);
         if (v.kind == world::VolumeKind::own_operating) {
           in_own = true;
           continue;
         }
-        if (!left_start_volumes && start_inside.count(vi)) continue;
+        if (!left_start_volumes && std::binary_search(start_inside.begin(), start_inside.end(), vi))
+          continue;
         // Touching a boundary does not count: the sample must be strictly inside the footprint.
         if (!bg::within(xy, v.footprint.enu_polygon) && v.footprint.shape == world::Shape::polygon)
           continue;
@@ -308,17 +334,24 @@ Report validate(const planning::Plan& plan, const world::World& world,
       if (!left_start_volumes && moved_horizontally) {
         bool still = false;
         for (std::size_t vi : start_inside)
-          if (in_now.count(vi)) still = true;
+          if (std::binary_search(in_now.begin(), in_now.end(), vi)) still = true;
         if (!still) left_start_volumes = true;
       }
       if (has_own && !in_own && !emergency)
         violate("own_volume", "outside the own operating volume outside an emergency", smp.p,
                 smp.t_s, i);
-      for (const auto& f : world.fences()) {
+      for (std::size_t k = 0; k < world.fences().size(); ++k) {
+        const auto& f = world.fences()[k];
+        if (!fence_matters[k]) continue;
         if (smp.p.alt_amsl_m < f.band.lower_amsl_m || smp.p.alt_amsl_m > f.band.upper_amsl_m)
           continue;
-        const bool inside = bg::within(xy, f.footprint.enu_polygon);
-        const bool bad = f.inclusion ? !bg::covered_by(xy, f.footprint.enu_polygon) : inside;
+        // A polygon's box first: outside it is outside the polygon, and most samples of a plan
+        // are far from most fences. (A circle's box is the circle's, smaller than the polygon
+        // drawn around it: no shortcut there.)
+        const bool in_box =
+            f.footprint.shape != world::Shape::polygon || bg::covered_by(xy, f.footprint.enu_box);
+        const bool bad = f.inclusion ? !in_box || !bg::covered_by(xy, f.footprint.enu_polygon)
+                                     : in_box && bg::within(xy, f.footprint.enu_polygon);
         if (!bad) continue;
         if (!f.requires_function.empty() && belief.available.count(f.requires_function)) continue;
         violate("fence",

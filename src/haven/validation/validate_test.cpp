@@ -162,6 +162,51 @@ TEST(Validator, RejectsAFenceCrossingWithoutItsFunction) {
   EXPECT_FALSE(has_rule(r, "fence")) << rules(r);
 }
 
+// The validator decides per leg which fences cannot matter (an inclusion covering the leg, an
+// exclusion far from it); a leg whose two ends are inside a U-shaped inclusion fence but which
+// crosses the gap between its arms must still be caught, sample by sample.
+TEST(Validator, ALegLeavingANonConvexInclusionFenceBetweenTwoInsidePointsIsAViolation) {
+  auto data = testing::case_world({.fence = false, .others = false});
+  const core::LocalFrame f(testing::kOrigin);
+  world::Geofence u;
+  u.id = "u_field";
+  u.inclusion = true;
+  u.footprint.shape = world::Shape::polygon;
+  // Arms x -60..40 and 160..260, joined by the strip y -60..-20; the gap 40..160 north of it.
+  for (auto [x, y] : {std::pair{-60.0, -60.0},
+                      {260.0, -60.0},
+                      {260.0, 200.0},
+                      {160.0, 200.0},
+                      {160.0, -20.0},
+                      {40.0, -20.0},
+                      {40.0, 200.0},
+                      {-60.0, 200.0}})
+    u.footprint.ring.push_back(f.to_latlon(x, y));
+  data.fences.push_back(u);
+  Bench s(std::move(data));
+  planning::Plan plan;
+  plan.terminal = planning::Terminal::divert;
+  plan.site = "third";
+  plan.start = {0, 100, 15};
+  plan.start_t_s = 1000;
+  plan.start_soc = plan.start_soc_pessimistic = 0.8;
+  auto go = [](double x, double y, double t) {
+    planning::Step st;
+    st.kind = planning::StepKind::go_to;
+    st.schema = "DA";
+    st.position = {x, y, 15};
+    st.t_s = t;
+    return st;
+  };
+  plan.steps = {go(0, 150, 1020)};  // inside the west arm: no fence problem
+  EXPECT_FALSE(has_rule(s.check(plan), "fence")) << rules(s.check(plan));
+  plan.steps = {go(200, 100, 1100)};  // west arm to east arm straight across the gap
+  const auto r = s.check(plan);
+  EXPECT_TRUE(has_rule(r, "fence")) << rules(r);
+  plan.steps = {go(0, -40, 1050), go(200, -40, 1120), go(200, 100, 1170)};  // round by the strip
+  EXPECT_FALSE(has_rule(s.check(plan), "fence")) << rules(s.check(plan));
+}
+
 TEST(Validator, ParachuteIsAlwaysValid) {
   Bench s;
   planning::Plan p;

@@ -188,8 +188,8 @@ class ToyAirspace final : public Airspace {
                      [](const auto& a, const auto& b) { return a.distance_m < b.distance_m; });
     return out;
   }
-  std::vector<Route> routes(const LandingSiteInfo& site, const Position&, double,
-                            double cruise_agl_m) const override {
+  std::unique_ptr<RouteSource> routes(const LandingSiteInfo& site, const Position&, double,
+                                      double cruise_agl_m) const override {
     std::vector<Route> out;
     for (const auto& [id, r] : stored)
       if (id == site.id) out.push_back(r);
@@ -198,7 +198,7 @@ class ToyAirspace final : public Airspace {
     direct.id = site.id + "/direct";
     direct.points.push_back({site.position.east_m, site.position.north_m, cruise_agl_m});
     out.push_back(direct);
-    return out;
+    return std::make_unique<ListedRoutes>(std::move(out));
   }
 
  private:
