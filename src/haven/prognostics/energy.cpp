@@ -1,6 +1,7 @@
 #include "haven/prognostics/energy.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -338,77 +339,199 @@ class Run {
     return battery_.soc_at_ocv(v);
   }
 
-  // The longest SoC step over which the rate changes by at most kMaxRateChange: with
-  // I = 2P / (u + w), w = sqrt(u^2 - 4 R P), u = V_oc, one has d ln I / du = -1 / w exactly, so
-  // d ln |rate| / dSoC = k m / w (Peukert exponent k, piece slope m), largest at the piece's
-  // low end (at the current point when the pack collapses inside the piece).
-  double max_step_soc(double lo, double hi, const Point& lo_point, bool at_top = false) const {
-    if (!(hi > lo)) return kMaxStepSoc;
-    const double u_lo = battery_.ocv_v(lo), u_hi = battery_.ocv_v(hi);
-    const double slope = (u_hi - u_lo) / (hi - lo);
-    if (!(slope > 0.0)) return kMaxStepSoc;
-    const double c = 4.0 * battery_.resistance_ohm(factors_) * std::max(power_w_, 0.0);
-    const double u = lo_point.solved && !at_top ? u_lo : u_hi;
-    const double w = std::sqrt(std::max(u * u - c, 0.0));
-    const double k = std::max(battery_.peukert_exponent(), 1.0);
-    // Near the collapse (w << u) the log-derivative itself changes fast: also keep the change
-    // of w, u m dSoC / w, within the same fraction of w.
-    return std::min({kMaxStepSoc, kMaxRateChange * w / (k * slope),
-                     kMaxRateChange * w * w / (std::max(u, 1e-300) * slope)});
-  }
-
-  // Time to fall from SoC `hi` to `lo` (lo <= hi, both in one OCV piece, where the pack still
-  // delivers the power), s: the integral of dt/dSoC = -1 / rate by 3-point Gauss-Legendre.
-  // dt/dSoC is smooth in SoC inside a piece except near the collapse, where the current has a
-  // square-root singularity in V_oc; there the integral is taken over w = sqrt(V_oc^2 - 4 R P),
-  // in which it is smooth.
-  double time_between(double lo, double hi) const {
-    if (!(hi > lo)) return 0.0;
-    constexpr double kNode = 0.7745966692414834;  // sqrt(3/5)
-    constexpr double kW0 = 8.0 / 9.0, kW1 = 5.0 / 9.0;
-    // Composite: as many panels as RK4 steps would take over [lo, hi], so that each panel's
-    // integrand changes by at most kMaxRateChange (then 3-point Gauss is good to ~1e-10).
-    auto gauss = [&](double a, double b, std::size_t panels, auto&& f) {
-      const double width = (b - a) / static_cast<double>(panels);
-      double sum = 0.0;
-      for (std::size_t k = 0; k < panels; ++k) {
-        const double mid = a + (static_cast<double>(k) + 0.5) * width, half = 0.5 * width;
-        sum += half * (kW0 * f(mid) + kW1 * (f(mid - kNode * half) + f(mid + kNode * half)));
-      }
-      return sum;
-    };
-    auto panels_for = [&](double step_soc) {
-      return static_cast<std::size_t>(std::clamp(std::ceil((hi - lo) / step_soc), 1.0, 64.0));
-    };
-    const double u_lo = battery_.ocv_v(lo), u_hi = battery_.ocv_v(hi);
-    const double c = 4.0 * battery_.resistance_ohm(factors_) * std::max(power_w_, 0.0);
-    const double slope = (u_hi - u_lo) / (hi - lo);
-    const double d_lo = u_lo * u_lo - c;
-    if (slope > 0.0 && c > 0.0 && d_lo < 0.1 * u_lo * u_lo) {
-      const double w_lo = std::sqrt(std::max(d_lo, 0.0));
-      const double w_hi = std::sqrt(std::max(u_hi * u_hi - c, 0.0));
-      // In w the integrand is smooth down to w = 0; its variation is that at the top.
-      Point top = at(hi);
-      const std::size_t panels = panels_for(max_step_soc(lo, hi, top, /*at_top=*/true));
-      return gauss(w_lo, w_hi, panels, [&](double w) {
-        const double u = std::sqrt(w * w + c);
-        const double i = 2.0 * std::max(power_w_, 0.0) / (u + w);
-        const double r = battery_.soc_rate_per_s(power_w_, i, factors_);
-        return r < 0.0 ? w / (u * slope) / -r : 0.0;  // dSoC/dw / |dSoC/dt|
-      });
-    }
-    const std::size_t panels = panels_for(max_step_soc(lo, hi, at(lo)));
-    return gauss(lo, hi, panels, [&](double soc) {
-      const double r = rate(at(soc));
-      return r < 0.0 ? 1.0 / -r : 0.0;
-    });
-  }
-
  private:
   const Battery& battery_;
   BatteryFactors factors_;
   const Limits& limits_;
   double power_w_;
+};
+
+// x^p for x = 1 + delta near 1. Along one segment the current changes by a few per cent at
+// most, so Peukert's (I / I_ref)^(k - 1) is carried from a known state by the binomial series
+// sum C(p, n) delta^n: its coefficients are computed once per prediction, and Horner runs over
+// just the terms that |delta| needs for rounding (|C(p, n)| <= 1 for |p| <= 1, so n + 1 terms
+// with |delta|^(n+1) <= 2^-58 suffice: 4 to 6 for the usual |delta| ~ 1e-4 ... 1e-3 of an RK4
+// stage, 10 at the cap of 1/64, beyond which pow is as fast).
+class NearOnePower {
+ public:
+  explicit NearOnePower(double exponent) : p_(exponent) {
+    c_[0] = 1.0;
+    for (std::size_t n = 1; n < c_.size(); ++n)
+      c_[n] = c_[n - 1] * (exponent - static_cast<double>(n - 1)) / static_cast<double>(n);
+  }
+  double operator()(double x) const { return evaluate(x, degree_for(x - 1.0)); }
+  // The degree of the series good to rounding for every |delta| <= delta_bound; -1: use pow.
+  int degree_for(double delta_bound) const {
+    if (p_ == 0.0) return 0;
+    const double d = std::abs(delta_bound);
+    if (!(d < 1.0 / 64.0) || std::abs(p_) > 1.0) return -1;
+    // d < 2^-j with j from the binary exponent (j >= 6 here); degree n with (n + 1) j >= 58.
+    const int j = 1022 - static_cast<int>((std::bit_cast<std::uint64_t>(d) >> 52) & 0x7ff);
+    return j >= 58 ? 1 : (58 + j - 1) / j - 1;
+  }
+  double evaluate(double x, int degree) const {
+    if (degree < 0) return std::pow(x, p_);
+    const double delta = x - 1.0;
+    double sum = c_[static_cast<std::size_t>(degree)];
+    for (int n = degree - 1; n >= 0; --n) sum = sum * delta + c_[static_cast<std::size_t>(n)];
+    return sum;
+  }
+
+ private:
+  double p_;
+  std::array<double, 10> c_{};
+};
+
+// expm1(z) / z, 1 at z = 0 (accurate for small z, where the closed forms below need it).
+double expm1_over(double z) { return z == 0.0 ? 1.0 : std::expm1(z) / z; }
+// log1p(x) / x, 1 at x = 0.
+double log1p_over(double x) { return x == 0.0 ? 1.0 : std::log1p(x) / x; }
+
+// The straight OCV piece a discharge from some SoC falls through: V_oc = u_lo + slope (SoC - lo)
+// for SoC in [lo, that SoC] (flat below the table's first point and above its last).
+struct OcvLine {
+  double lo_soc = 0.0;
+  double u_lo_v = 0.0;
+  double slope_v = 0.0;  // V per unit of SoC, >= 0
+  double ocv_v(double soc) const { return u_lo_v + slope_v * (soc - lo_soc); }
+};
+
+// The cell pack delivering one constant power P > 0 down one OCV line (CellIntegration::
+// piecewise). With u = V_oc, c = 4 R P and w = sqrt(u^2 - c): I = 2P / (u + w), and the SoC falls
+// at speed I (I / I_ref)^(k-1) / Q. Since u = P / I + R I, the time is a closed form in I:
+//   dt/dI = (Q I_ref^(k-1) / m) (P I^(-2-k) - R I^(-k))            (m the line's slope)
+//   t_b - t_a = (I_a / (speed_a m)) [P / I_a^2 G(-1-k, L) - R G(1-k, L)],  L = ln(I_b / I_a),
+// G(e, L) = (e^(eL) - 1) / e. Written with I_b - I_a = m D (D from the SoC gap without
+// cancellation) it stays exact as m -> 0 (a flat piece: t = gap / speed).
+class CellDischarge {
+ public:
+  struct State {
+    double soc = 0.0;
+    double u_v = 0.0;          // open-circuit voltage
+    double w_v = 0.0;          // sqrt(u^2 - 4 R P); 0 at the collapse
+    double current_a = 0.0;    // +infinity only where u = 0 with R = 0
+    double speed_per_s = 0.0;  // |dSoC/dt|
+  };
+
+  // `peukert` is x^(k-1) near x = 1 (the pack's Peukert exponent k).
+  CellDischarge(double power_w, double resistance_ohm, double charge_c, double peukert_exponent,
+                double reference_a, const NearOnePower& peukert)
+      : p_w_(power_w),
+        r_ohm_(resistance_ohm),
+        c_(4.0 * resistance_ohm * power_w),
+        q_c_(charge_c),
+        k_(peukert_exponent),
+        i_ref_a_(reference_a),
+        peukert_(peukert) {}
+
+  double collapse_v() const { return std::sqrt(c_); }
+
+  // The state at `soc` on `line`; its speed carried from `ref` (any state: the speed depends on
+  // the current only), or by pow without one.
+  State at(const OcvLine& line, double soc, const State* ref, bool with_speed = true) const {
+    State s{.soc = soc, .u_v = line.ocv_v(soc)};
+    s.w_v = std::sqrt(std::max(s.u_v * s.u_v - c_, 0.0));
+    s.current_a = s.u_v + s.w_v > 0.0 ? 2.0 * p_w_ / (s.u_v + s.w_v) : kInfinity;
+    if (with_speed) s.speed_per_s = speed(s.current_a, ref);
+    return s;
+  }
+  // The state exactly at the collapse (w = 0) at `soc` (without its speed).
+  State collapse_at(double soc) const {
+    State s{.soc = soc, .u_v = collapse_v()};
+    s.current_a = s.u_v > 0.0 ? 2.0 * p_w_ / s.u_v : kInfinity;
+    return s;
+  }
+  // The speed at `soc` on `line` for an RK4 stage from `top` (a state of this segment): the
+  // ratio of currents I / I_top = (u_top + w_top) / (u + w) with one division, its power by the
+  // series of `degree` (NearOnePower::degree_for a bound of the ratio over the step).
+  double stage_speed(const OcvLine& line, double soc, const State& top, int degree) const {
+    const double u = line.ocv_v(soc);
+    const double w = std::sqrt(std::max(u * u - c_, 0.0));
+    const double x = (top.u_v + top.w_v) / (u + w);
+    return top.speed_per_s * x * peukert_.evaluate(x, degree);
+  }
+  // An upper bound of the speed at `current_a` >= ref's current: (1 + delta)^p <= 1 + p delta
+  // for p = k - 1 in [0, 1] (Bernoulli), cheaper than the series where a bound will do.
+  double speed_bound(double current_a, const State& ref) const {
+    if (!(q_c_ > 0.0) || !(current_a > 0.0)) return 0.0;
+    if (!std::isfinite(current_a) || !(ref.current_a > 0.0)) return kInfinity;
+    const double x = current_a / ref.current_a, p = k_ - 1.0;
+    return ref.speed_per_s * x * (p >= 0.0 && p <= 1.0 ? 1.0 + p * (x - 1.0) : std::pow(x, p));
+  }
+
+  double speed(double current_a, const State* ref) const {
+    if (!(q_c_ > 0.0) || !(current_a > 0.0)) return 0.0;
+    if (!std::isfinite(current_a)) return kInfinity;
+    if (ref && ref->current_a > 0.0 && std::isfinite(ref->current_a) && ref->speed_per_s > 0.0) {
+      const double x = current_a / ref->current_a;
+      return ref->speed_per_s * x * peukert_(x);
+    }
+    return current_a * std::pow(current_a / i_ref_a_, k_ - 1.0) / q_c_;
+  }
+
+  // Time to fall from `hi` to `lo` (lo.soc <= hi.soc, both on `line`), s; closed form.
+  double time_between(const OcvLine& line, const State& hi, const State& lo) const {
+    const double gap = hi.soc - lo.soc;
+    if (!(gap > 0.0)) return 0.0;
+    if (!(hi.speed_per_s > 0.0)) return kInfinity;
+    const double m = line.slope_v;
+    if (!std::isfinite(lo.current_a)) {
+      // Down to u = 0 with R = 0 (I -> infinity): the limit L -> infinity of the G form.
+      return hi.current_a / (hi.speed_per_s * m) * p_w_ /
+             (hi.current_a * hi.current_a * (1.0 + k_));
+    }
+    // D = (I_lo - I_hi) / m from the two states: I = 2P / (u + w) and
+    // w_hi - w_lo = (u_hi - u_lo)(u_hi + u_lo) / (w_hi + w_lo).
+    const double w_sum = hi.w_v + lo.w_v;
+    const double d = 2.0 * p_w_ * gap * (1.0 + (w_sum > 0.0 ? (hi.u_v + lo.u_v) / w_sum : 0.0)) /
+                     ((hi.u_v + hi.w_v) * (lo.u_v + lo.w_v));
+    const double x = m * d / hi.current_a;  // (I_lo - I_hi) / I_hi >= 0
+    const double l = std::log1p(x);
+    if (x > 0.5) {
+      // Far from m -> 0: the G form as written (no cancellation to fear).
+      const double g1 = std::expm1(-(1.0 + k_) * l) / -(1.0 + k_);
+      const double g2 = k_ == 1.0 ? l : std::expm1((1.0 - k_) * l) / (1.0 - k_);
+      const double bracket = p_w_ / (hi.current_a * hi.current_a) * g1 - r_ohm_ * g2;
+      return std::max(hi.current_a / (hi.speed_per_s * m) * bracket, 0.0);
+    }
+    // G(e, L) / m = L/m expm1(eL)/(eL), L/m = log1p(x)/x * D / I_hi; and
+    // P / I^2 - R = w (u + w) / 2P exactly (no cancellation near the collapse).
+    const double h1 = expm1_over(-(1.0 + k_) * l);
+    const double h2 = k_ == 1.0 ? 1.0 : expm1_over((1.0 - k_) * l);
+    const double bracket = hi.w_v * (hi.u_v + hi.w_v) / (2.0 * p_w_) * h1 + r_ohm_ * (h1 - h2);
+    return std::max(d / hi.speed_per_s * log1p_over(x) * bracket, 0.0);
+  }
+
+  // The SoC on `line` reached `h` seconds after `from`, given that reaching `floor` takes
+  // `floor_s` > h: the root of time_between(from, s) = h, by Newton (dt/dSoC = -1 / speed)
+  // kept inside a shrinking bracket; used where one RK4 step would not be accurate enough
+  // (long spans of a piece, near the collapse).
+  double soc_after(const OcvLine& line, const State& from, const State& floor, double h) const {
+    double lo = floor.soc, hi = from.soc;  // time(lo) > h >= time(hi)
+    double s = std::clamp(from.soc - h * from.speed_per_s, lo, hi);
+    for (int i = 0; i < 100 && hi - lo > 1e-15; ++i) {
+      const State x = at(line, s, &from);
+      const double f = time_between(line, from, x) - h;  // decreasing in s
+      if (std::abs(f) <= 1e-12 * (1.0 + h)) return s;
+      (f > 0.0 ? lo : hi) = s;
+      double next = s + f * x.speed_per_s;
+      if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+      s = next;
+    }
+    return s;
+  }
+
+  double power_w() const { return p_w_; }
+  double peukert_exponent() const { return k_; }
+
+ private:
+  double p_w_;
+  double r_ohm_;
+  double c_;
+  double q_c_;
+  double k_;
+  double i_ref_a_;
+  const NearOnePower& peukert_;
 };
 
 }  // namespace
@@ -448,6 +571,23 @@ Prediction Predictor::predict(std::span<const Segment> segments, double start_so
       EventKind::reserve, EventKind::voltage_cutoff, EventKind::current_limit,
       EventKind::no_solution, EventKind::depleted};
 
+  // The OCV line a discharge from `s` falls through (piecewise cell integration).
+  const auto line_below = [this](double s) -> OcvLine {
+    const std::vector<OcvPoint>& table = battery_.ocv_;
+    if (table.empty() || battery_.grid_.empty()) return {0.0, battery_.ocv_v(s), 0.0};
+    if (s <= table.front().soc_fraction) return {0.0, table.front().voltage_v, 0.0};
+    if (s > table.back().soc_fraction)
+      return {table.back().soc_fraction, table.back().voltage_v, 0.0};
+    std::size_t i = battery_.piece_index(s);
+    if (i > 0 && battery_.pieces_[i].soc0 >= s) --i;  // at a breakpoint: the piece below
+    const Battery::OcvPiece& piece = battery_.pieces_[i];
+    return {piece.soc0, piece.v0, piece.slope};
+  };
+  // A state whose speed the next is carried from (the speed depends on the current alone).
+  CellDischarge::State ref{};
+  bool have_ref = false;
+  const NearOnePower peukert(battery_.peukert_exponent_ - 1.0);
+
   double power_w = 0.0;
   Point last{};
   for (std::size_t index = 0; index < segments.size() && !stopped; ++index) {
@@ -456,7 +596,28 @@ Prediction Predictor::predict(std::span<const Segment> segments, double start_so
         std::isfinite(segment.duration_s) ? std::max(segment.duration_s, 0.0) : 0.0;
     power_w = segment_power_w(segment, perturbation);
     const Run run(battery_, factors, limits, power_w);
-    Point a = run.at(soc);
+    const CellDischarge cell(power_w, battery_.resistance_ohm(factors), battery_.charge_c(factors),
+                             battery_.peukert_exponent_, battery_.peukert_reference_a_, peukert);
+    // Piecewise: the OCV line under the SoC and the state there (`top`, valid while its SoC is
+    // the current one); the segment's start point read off it, without a second table lookup.
+    OcvLine line{};
+    CellDischarge::State top{.soc = kInfinity};
+    Point a{};
+    if (piecewise && power_w > 0.0 && std::isfinite(power_w)) {
+      line = line_below(soc);
+      top = cell.at(line, soc, have_ref ? &ref : nullptr);
+      ref = top;
+      have_ref = true;
+      if (top.u_v > 0.0 && top.u_v * top.u_v >= cell.collapse_v() * cell.collapse_v())
+        a = Point{.soc = soc,
+                  .solved = true,
+                  .current_a = top.current_a,
+                  .voltage_v = top.u_v - top.current_a * battery_.resistance_ohm(factors)};
+      else
+        a = run.at(soc);
+    } else {
+      a = run.at(soc);
+    }
     if (index == 0 || trace) sample(t_s, a, power_w);
     note_extremes(a);
     for (EventKind kind : kKinds)
@@ -497,48 +658,76 @@ Prediction Predictor::predict(std::span<const Segment> segments, double start_so
       if (exact) {
         soc_b = soc + run.rate(a) * h;
       } else if (piecewise) {
-        // Within one OCV piece only: the floor is the breakpoint below, or the SoC at which the
-        // pack collapses when that comes first.
-        const double k1 = run.rate(a);
-        double floor_soc = battery_.ocv_floor_soc(soc);
-        const Point floor_point = run.at(floor_soc);
-        const bool collapses = !floor_point.solved;
-        if (collapses)
-          floor_soc = std::clamp(run.threshold_soc(EventKind::no_solution), floor_soc, soc);
-        bool reaches = false;
-        if (soc > 0.0 && k1 < 0.0) {
-          // |dSoC/dt| grows as the SoC falls, so gap / |rate at the floor| is a lower bound of
-          // the time to the floor: most steps need no quadrature to know they stay inside.
+        // Within one OCV line only: the floor is the breakpoint below, or the SoC at which the
+        // pack collapses when that comes first. The time to the floor and to every event is a
+        // closed form (CellDischarge::time_between); inside the line one RK4 step when it is
+        // accurate, else the closed form solved for the SoC.
+        if (top.soc != soc) {
+          line = line_below(soc);
+          top = cell.at(line, soc, have_ref ? &ref : nullptr);
+          ref = top;
+          have_ref = true;
+        }
+        if (soc > 0.0 && top.speed_per_s > 0.0) {
+          double floor_soc = line.lo_soc;
+          const double u_lo = line.u_lo_v, collapse_v = cell.collapse_v();
+          const bool collapses = u_lo < collapse_v || u_lo <= 0.0;
+          if (collapses)
+            floor_soc =
+                line.slope_v > 0.0
+                    ? std::clamp(line.lo_soc + (collapse_v - u_lo) / line.slope_v, line.lo_soc, soc)
+                    : soc;
+          const CellDischarge::State floor =
+              collapses ? cell.collapse_at(floor_soc) : cell.at(line, floor_soc, nullptr, false);
+          // The speed grows as the SoC falls, so gap / speed at the floor bounds the time to the
+          // floor from below: most steps need no closed form to know they stay inside.
+          const double floor_speed = cell.speed_bound(floor.current_a, top);
           const double gap = soc - floor_soc;
-          if (collapses || h * -run.rate(floor_point) >= gap) {
-            const double reach_s = run.time_between(floor_soc, soc);
-            if (reach_s <= h) {
-              reaches = true;
-              h = reach_s;
-              target_s = t_s + h;
-              soc_b = floor_soc;
-              if (collapses) {
-                // Just past the threshold (what `at` gives below it), so the events hold here.
-                Point x{.soc = floor_soc};
-                x.voltage_v = 0.5 * battery_.ocv_v(floor_soc);
-                x.current_a = x.voltage_v > 0.0 ? power_w / x.voltage_v : 0.0;
-                collapse_point = x;
-              }
+          double floor_s = -1.0;  // not computed
+          if (h * floor_speed >= gap) floor_s = cell.time_between(line, top, floor);
+          if (floor_s >= 0.0 && floor_s <= h) {
+            h = floor_s;
+            target_s = t_s + h;
+            soc_b = floor_soc;
+            if (collapses) {
+              // Just past the threshold (what `at` gives below it), so the events hold here.
+              Point x{.soc = floor_soc};
+              x.voltage_v = 0.5 * cell.collapse_v();
+              x.current_a = x.voltage_v > 0.0 ? power_w / x.voltage_v : 0.0;
+              collapse_point = x;
+            }
+          } else if (line.slope_v == 0.0) {
+            soc_b = soc - h * top.speed_per_s;  // constant current: exact
+          } else {
+            // One RK4 step is good to ~1e-12 of SoC while it spans at most kMaxStepSoc and the
+            // speed changes by at most kMaxRateChange: d ln(speed)/dSoC = k m / w (exact, from
+            // d ln I / du = -1 / w), largest at the floor; near the collapse w itself changes
+            // fast, so u m dSoC / w is kept within the same fraction of w.
+            const double k = std::max(cell.peukert_exponent(), 1.0);
+            const double w_f = floor.w_v, u_f = std::max(floor.u_v, 1e-300);
+            const double allowed_soc =
+                std::min({kMaxStepSoc, kMaxRateChange * w_f / (k * line.slope_v),
+                          kMaxRateChange * w_f * w_f / (u_f * line.slope_v)});
+            if (h * floor_speed <= allowed_soc) {
+              // Every stage lies within h * floor_speed below, where the current is up by at
+              // most e^(m dSoC / w_f) - 1 <= 1.03 m dSoC / w_f (m dSoC / w_f <= 0.05 here).
+              const int degree =
+                  peukert.degree_for(1.03 * line.slope_v * h * floor_speed / std::max(w_f, 1e-300));
+              const auto stage = [&](double x) {
+                return -cell.stage_speed(line, std::clamp(x, floor_soc, soc), top, degree);
+              };
+              const double k1 = -top.speed_per_s;
+              const double k2 = stage(soc + 0.5 * h * k1);
+              const double k3 = stage(soc + 0.5 * h * k2);
+              const double k4 = stage(soc + h * k3);
+              soc_b = soc + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0;
+            } else {
+              soc_b = cell.soc_after(line, top, floor, h);
             }
           }
-        }
-        if (!reaches) {
-          if (k1 < 0.0) h = std::min(h, run.max_step_soc(floor_soc, soc, floor_point) / -k1);
-          target_s = t_s + h;
-          if (auto next = rk4_step(k1, floor_soc, soc)) {
-            soc_b = *next;
-          } else if (h > kMinStepS) {
-            h_try = 0.5 * h;
-            continue;
-          } else {
-            soc_b = soc + k1 * h;
-          }
           soc_b = std::max(soc_b, floor_soc);
+        } else {
+          soc_b = soc;  // empty (clamped at 0) or drawing nothing
         }
       } else {
         const double k1 = run.rate(a);
@@ -555,7 +744,21 @@ Prediction Predictor::predict(std::span<const Segment> segments, double start_so
       soc_b = std::min(soc_b, soc);
       const double raw_b = soc_b;  // unclamped, for the time of a crossing
       if (soc_b < 0.0) soc_b = 0.0;
-      Point b = collapse_point ? *collapse_point : run.at(soc_b);
+      Point b{};
+      if (collapse_point) {
+        b = *collapse_point;
+      } else if (piecewise) {
+        // On the line just integrated (no table lookup); below the collapse as `at` reads it.
+        const CellDischarge::State s = cell.at(line, soc_b, nullptr, /*with_speed=*/false);
+        b = s.u_v * s.u_v >= cell.collapse_v() * cell.collapse_v() && s.u_v > 0.0
+                ? Point{.soc = soc_b,
+                        .solved = true,
+                        .current_a = s.current_a,
+                        .voltage_v = s.u_v - s.current_a * battery_.resistance_ohm(factors)}
+                : run.at(soc_b);
+      } else {
+        b = run.at(soc_b);
+      }
       // Events inside the step: find the SoC of each crossing, then its time (linear in the
       // step: exact for the parametric form; piecewise: closed-form SoC, time by quadrature).
       double stop_s = target_s;
@@ -565,7 +768,10 @@ Prediction Predictor::predict(std::span<const Segment> segments, double start_so
         double soc_x = 0.0, when_s = 0.0;
         if (piecewise) {
           soc_x = std::clamp(run.threshold_soc(kind), soc_b, soc);
-          when_s = t_s + std::clamp(run.time_between(soc_x, soc), 0.0, h);
+          const CellDischarge::State x = soc_x == soc_b && collapse_point
+                                             ? cell.collapse_at(soc_x)
+                                             : cell.at(line, soc_x, &top);
+          when_s = t_s + std::clamp(cell.time_between(line, top, x), 0.0, h);
         } else {
           soc_x = kind == EventKind::depleted ? 0.0 : run.boundary(kind, soc_b, soc);
           const double w = soc > raw_b ? (soc - soc_x) / (soc - raw_b) : 1.0;
