@@ -205,6 +205,101 @@ std::size_t labels_from_rows(const Rows& rows, std::size_t fault_count,
   return n;
 }
 
+// Labels, SF and inconsistent tests of a small model (kWords ∈ {1, 2} words per row), every
+// set in locals. GOOD comes from the 4-row union table: for every 4 consecutive tests, the
+// union of the rows of those that passed is one table entry, indexed by their 4 PASS bits. The
+// lookups are independent of each other — unlike a bit walk over the passed tests, whose
+// serial countr_zero / clear-lowest-bit chain costs ~2 cycles per passed test — and there are
+// ⌈T/4⌉ of them whatever the number of passes. Then one pass over the failed tests as in
+// derive_from_failed. failed[0, returned count) gets the failed tests, ascending; fail_mask the
+// FAIL bits of the first 128 tests; `inconsistent` is scratch with room for every test.
+// Precondition: every set of `out` has the model's size.
+template <std::size_t kWords>
+std::size_t small_model_labels(const Bitset::Word* table, const Bitset::Word* rows,
+                               std::span<const TestResult> effective, LabelSets& out,
+                               std::size_t* failed, std::size_t* inconsistent,
+                               std::uint64_t* fail_words) {
+  static_assert(kWords == 1 || kWords == 2);
+  // Every set is two named words (the second constant zero for one word): arrays of locals
+  // were spilled to the stack and read back half at a time, stalling store forwarding.
+  auto word1 = [](const Bitset::Word* p) { return kWords == 2 ? p[1] : Bitset::Word{0}; };
+  const std::size_t n = effective.size();
+  Bitset::Word good0 = 0, good1 = 0;
+  for (std::size_t base = 0; base < n; base += 64) {
+    const std::size_t len = std::min<std::size_t>(64, n - base);
+    std::uint64_t pass = 0;
+    result_masks(effective.data() + base, len, pass, fail_words[base / 64]);
+    // Entry j·16 + m of the chunk, as a byte offset: (m·16 or m·8) with m = the 4 PASS bits.
+    const char* chunk = reinterpret_cast<const char*>(table + (base / 4) * 16 * kWords);
+    auto lookup = [&](std::size_t j) {
+      constexpr std::size_t kEntryBytes = kWords * sizeof(Bitset::Word);
+      const std::size_t offset = ((pass >> (4 * j)) & 15) * kEntryBytes;
+      const auto* entry =
+          reinterpret_cast<const Bitset::Word*>(chunk + j * 16 * kEntryBytes + offset);
+      good0 |= entry[0];
+      good1 |= word1(entry);
+    };
+    if (len == 64) {
+#pragma GCC unroll 16
+      for (std::size_t j = 0; j < 16; ++j) lookup(j);
+    } else {
+      for (std::size_t j = 0; j < (len + 3) / 4; ++j) lookup(j);
+    }
+  }
+  const Bitset::Word not_good0 = ~good0, not_good1 = ~good1;
+  Bitset::Word bad0 = 0, bad1 = 0, union0 = 0, union1 = 0;
+  Bitset::Word sf0 = ~Bitset::Word{0}, sf1 = ~Bitset::Word{0};  // trimmed by each failed cover
+  std::size_t inconsistent_count = 0, failed_count = 0;
+  // The failed tests straight from the FAIL bits (no list written and read back).
+  for (std::size_t base = 0; base < n; base += 64)
+    for (std::uint64_t fail = fail_words[base / 64]; fail; fail &= fail - 1) {
+      const std::size_t t = base + static_cast<std::size_t>(std::countr_zero(fail));
+      failed[failed_count++] = t;
+      const Bitset::Word* cover = rows + t * kWords;
+      const Bitset::Word cover0 = cover[0], cover1 = word1(cover);
+      const Bitset::Word c0 = cover0 & not_good0, c1 = cover1 & not_good1;  // C_t
+      sf0 &= cover0;
+      sf1 &= cover1;
+      union0 |= c0;
+      union1 |= c1;
+      // |C_t| ∈ {0, 1, more}: at most one bit in each word, then which words are non-zero.
+      if (((c0 & (c0 - 1)) | (c1 & (c1 - 1))) == 0) {
+        if ((c0 | c1) == 0)
+          inconsistent[inconsistent_count++] = t;
+        else if (c0 == 0 || c1 == 0) {
+          bad0 |= c0;
+          bad1 |= c1;
+        }
+      }
+    }
+  if (failed_count == 0) sf0 = sf1 = 0;
+  const std::size_t tail = out.good.size() % Bitset::kWordBits;
+  const Bitset::Word last_mask = tail != 0 ? (Bitset::Word{1} << tail) - 1 : ~Bitset::Word{0};
+  // BAD ⊆ ∪ C_t, so UNKNOWN = ¬(GOOD ∪ ∪ C_t); bits past the size stay zero.
+  auto store = [&](Bitset& set, Bitset::Word w0, Bitset::Word w1) {
+    set.words()[0] = w0;
+    if constexpr (kWords == 2) set.words()[1] = w1;
+  };
+  store(out.good, good0, good1);
+  store(out.bad, bad0, bad1);
+  store(out.suspect, union0 & ~bad0, union1 & ~bad1);
+  store(out.single_fault, sf0 & not_good0, sf1 & not_good1);
+  store(out.unknown, ~(good0 | union0) & (kWords == 1 ? last_mask : ~Bitset::Word{0}),
+        ~(good1 | union1) & last_mask);
+  // One copy at the end (capacity reserved: no allocation); a push_back per test was not
+  // inlined here and cost a call each.
+  out.inconsistent_tests.assign(inconsistent, inconsistent + inconsistent_count);
+  return failed_count;
+}
+
+// The ambiguity group of a suspect from its signature (small-model kernel): a Fibonacci
+// (multiplicative) hash of the two words folded into one, top 8 bits → one of 256 slots
+// (≤ 128 groups, so the table is at most half full and linear probing stays short). Equal
+// signatures are confirmed by comparing both words, so collisions cost time, never results.
+inline std::size_t signature_slot(std::uint64_t s0, std::uint64_t s1) {
+  return static_cast<std::size_t>(((s0 ^ std::rotl(s1, 31)) * 0x9E3779B97F4A7C15ULL) >> 56);
+}
+
 double entropy_bits(std::span<const double> weights) {
   double total = 0;
   for (double w : weights) total += w;
@@ -557,6 +652,18 @@ double group_entropy(std::span<const std::size_t> faults, std::span<const double
   return h;
 }
 
+// A group's entropy and the procedures that split it, once its members are known.
+void finish_group(const fml::CompiledModel& model, std::size_t mode, std::span<const double> priors,
+                  AmbiguityGroup& group) {
+  group.entropy_bits = group_entropy(group.faults, priors);
+  if (model.refinements.empty() || group.faults.size() < 2) {
+    group.procedures.clear();
+  } else {
+    const std::vector<double> weights = group_weights(group.faults, priors);
+    group.procedures = rank_procedures(model, mode, group.faults, weights, group.entropy_bits);
+  }
+}
+
 // The ambiguity groups into groups[0, n) (storage reused; the vector only grows), n returned.
 // A suspect's known row is its row on the failed tests (no passed test covers a suspect), so
 // the signature of a suspect is one bit per failed test.
@@ -635,13 +742,7 @@ std::size_t build_groups(const fml::CompiledModel& model, std::size_t mode, cons
     group.faults.clear();
     for (std::uint32_t i = s.runs[g][1]; i < s.runs[g][2]; ++i)
       group.faults.push_back(s.fault_of[s.order[i]]);
-    group.entropy_bits = group_entropy(group.faults, priors);
-    if (model.refinements.empty() || group.faults.size() < 2) {
-      group.procedures.clear();
-    } else {
-      const std::vector<double> weights = group_weights(group.faults, priors);
-      group.procedures = rank_procedures(model, mode, group.faults, weights, group.entropy_bits);
-    }
+    finish_group(model, mode, priors, group);
   }
   return s.runs.size();
 }
@@ -773,26 +874,127 @@ std::vector<AmbiguityGroup> ambiguity_groups(const fml::CompiledModel& model, st
   return groups;
 }
 
-Diagnoser::Diagnoser(const fml::CompiledModel& model)
-    : model_(&model), priors_(fault_priors(model)) {}
+Diagnoser::Diagnoser(const fml::CompiledModel& model, Kernel kernel)
+    : model_(&model), priors_(fault_priors(model)) {
+  const std::size_t faults = model.faults.size();
+  small_labels_ = kernel == Kernel::automatic && faults > 0 && faults <= 2 * Bitset::kWordBits;
+  small_groups_ = small_labels_ && model.tests.size() <= 2 * Bitset::kWordBits;
+  if (small_groups_) {  // at most one group per fault: sized once, never grown by run()
+    groups_.resize(faults);
+    group_sig_.resize(faults);
+    group_slot_.resize(faults);
+    multi_.reserve(faults);
+  }
+}
+
+void Diagnoser::load_mode(std::size_t mode) {
+  const fml::ModeMatrix& matrix = model_->matrices[mode];
+  const std::size_t faults = model_->faults.size();
+  const std::size_t tests = matrix.cover.size();
+  const std::size_t words = (faults + Bitset::kWordBits - 1) / Bitset::kWordBits;
+  rows_.assign(tests * words, 0);
+  for (std::size_t t = 0; t < tests; ++t)
+    std::copy_n(matrix.cover[t].words(), words, rows_.data() + t * words);
+  rows_mode_ = mode;
+  failed_.assign(tests, 0);
+  labels_.inconsistent_tests.reserve(tests);
+  if (small_labels_) {
+    inconsistent_.assign(tests, 0);
+    fail_words_.assign(std::max<std::size_t>(2, (tests + 63) / 64), 0);
+    for (Bitset* b :
+         {&labels_.good, &labels_.bad, &labels_.suspect, &labels_.unknown, &labels_.single_fault})
+      reset_to(*b, faults);
+    // Entry m of chunk c = entry (m without its lowest bit) ∪ the row of that bit's test.
+    const std::size_t chunks = (tests + 3) / 4;
+    pass_table_.assign(chunks * 16 * words, 0);
+    for (std::size_t c = 0; c < chunks; ++c)
+      for (std::size_t m = 1; m < 16; ++m) {
+        Bitset::Word* entry = pass_table_.data() + (c * 16 + m) * words;
+        const Bitset::Word* rest = pass_table_.data() + (c * 16 + (m & (m - 1))) * words;
+        const std::size_t t = 4 * c + static_cast<std::size_t>(std::countr_zero(m));
+        for (std::size_t w = 0; w < words; ++w)
+          entry[w] = rest[w] | (t < tests ? rows_[t * words + w] : 0);
+      }
+  }
+  if (small_groups_) {
+    columns_.assign(2 * faults, 0);
+    for (std::size_t t = 0; t < tests; ++t)
+      matrix.cover[t].for_each([&](std::size_t f) {
+        columns_[2 * f + t / Bitset::kWordBits] |= std::uint64_t{1} << (t % Bitset::kWordBits);
+      });
+  }
+}
+
+// Suspects in ascending order, each into the group of its signature (its column on the failed
+// tests: a suspect is covered by no passed test, so that is its row on the known tests): the
+// first suspect of a signature opens the group, so groups come out ordered by their first fault
+// and members ascending, as build_groups sorts them.
+void Diagnoser::run_small_groups(std::size_t mode) {
+  const Bitset& suspect = labels_.suspect;
+  // Empty the slots the last run used: one by one when there were few (most runs: a 256-byte
+  // fill would cost more than the groups), else all at once.
+  const std::size_t last_count = group_count_;
+  if (last_count > 16)
+    slots_.fill(0);
+  else
+    for (std::size_t g = 0; g < last_count; ++g) slots_[group_slot_[g]] = 0;
+  multi_.clear();
+  std::size_t count = 0;
+  const std::uint64_t fail0 = fail_words_[0], fail1 = fail_words_[1];
+  for (std::size_t w = 0; w < suspect.word_count(); ++w) {
+    Bitset::Word bits = suspect.words()[w];
+    while (bits) {
+      const std::size_t f =
+          w * Bitset::kWordBits + static_cast<std::size_t>(std::countr_zero(bits));
+      bits &= bits - 1;
+      const std::uint64_t s0 = columns_[2 * f] & fail0, s1 = columns_[2 * f + 1] & fail1;
+      for (std::size_t h = signature_slot(s0, s1);; h = (h + 1) % slots_.size()) {
+        const std::size_t slot = slots_[h];
+        if (slot == 0) {
+          slots_[h] = static_cast<std::uint8_t>(count + 1);
+          group_slot_[count] = static_cast<std::uint8_t>(h);
+          group_sig_[count] = {s0, s1};
+          AmbiguityGroup& group = groups_[count++];
+          group.faults.clear();
+          group.faults.push_back(f);
+          group.entropy_bits = 0;  // what finish_group gives a single fault
+          group.procedures.clear();
+          break;
+        }
+        if (group_sig_[slot - 1][0] == s0 && group_sig_[slot - 1][1] == s1) {
+          std::vector<std::size_t>& members = groups_[slot - 1].faults;
+          members.push_back(f);
+          if (members.size() == 2) multi_.push_back(static_cast<std::uint32_t>(slot - 1));
+          break;
+        }
+      }
+    }
+  }
+  for (const std::uint32_t g : multi_) finish_group(*model_, mode, priors_, groups_[g]);
+  group_count_ = count;
+}
 
 void Diagnoser::run(std::size_t mode, std::span<const TestResult> effective) {
   assert(mode < model_->matrices.size());
-  const fml::ModeMatrix& matrix = model_->matrices[mode];
-  assert(effective.size() == matrix.cover.size());
+  assert(effective.size() == model_->matrices[mode].cover.size());
+  if (rows_mode_ != mode) load_mode(mode);  // a mode switch changes the matrix
   const std::size_t faults = model_->faults.size();
   const std::size_t words = (faults + Bitset::kWordBits - 1) / Bitset::kWordBits;
-  if (rows_mode_ != mode) {  // a mode switch changes the matrix: copy it into one flat array
-    rows_.assign(matrix.cover.size() * words, 0);
-    for (std::size_t t = 0; t < matrix.cover.size(); ++t)
-      std::copy_n(matrix.cover[t].words(), words, rows_.data() + t * words);
-    rows_mode_ = mode;
-    failed_.assign(matrix.cover.size(), 0);
-    labels_.inconsistent_tests.reserve(matrix.cover.size());
+  const FlatRows rows{rows_.data(), words};
+  if (small_labels_) {
+    failed_count_ =
+        words == 1
+            ? small_model_labels<1>(pass_table_.data(), rows_.data(), effective, labels_,
+                                    failed_.data(), inconsistent_.data(), fail_words_.data())
+            : small_model_labels<2>(pass_table_.data(), rows_.data(), effective, labels_,
+                                    failed_.data(), inconsistent_.data(), fail_words_.data());
+  } else {
+    failed_count_ = labels_from_rows(rows, faults, effective, labels_, failed_.data());
   }
-  failed_count_ =
-      labels_from_rows(FlatRows{rows_.data(), words}, faults, effective, labels_, failed_.data());
-  group_count_ = build_groups(*model_, mode, labels_, failed_tests(), priors_, scratch_, groups_);
+  if (small_groups_)
+    run_small_groups(mode);
+  else
+    group_count_ = build_groups(*model_, mode, labels_, failed_tests(), priors_, scratch_, groups_);
 }
 
 DiagnosesResult minimal_hitting_sets(std::span<const Bitset> conflicts,

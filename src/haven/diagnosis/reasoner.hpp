@@ -74,9 +74,23 @@ std::vector<AmbiguityGroup> ambiguity_groups(const fml::CompiledModel& model, st
 // buffer kept between calls: once warm, run() allocates nothing unless the number or sizes of
 // the groups grow, or the model has refinement procedures to rank (each RankedProcedure holds
 // vectors). The priors are read from the model once. For the on-board loop and the benchmark.
+//
+// Small models (≤ 128 faults: a D-matrix row fits two words) take a specialised kernel, built
+// once per mode (memory ≈ 5× the mode's matrix):
+//   * GOOD from a table of the 16 unions of every 4 consecutive rows, indexed by the 4 PASS
+//     bits of those tests: ⌈T/4⌉ independent lookups instead of one serial step per passed
+//     test (the bit walk was the cost: ~2 cycles per passed test);
+//   * with ≤ 128 tests too, the groups from the transposed matrix: a suspect's signature is its
+//     column ANDed with the FAIL mask (two words), and equal signatures are found by hashing
+//     the suspects in ascending order, so the groups come out ordered by their first fault with
+//     their members ascending — no sort. Cost O(T/4 + T_f + S) for labels, SF and groups.
+// Kernel::generic forces the word-loop path for any size (the reference the kernel is tested
+// against).
 class Diagnoser {
  public:
-  explicit Diagnoser(const fml::CompiledModel& model);
+  enum class Kernel : std::uint8_t { automatic, generic };
+
+  explicit Diagnoser(const fml::CompiledModel& model, Kernel kernel = Kernel::automatic);
   // Precondition: mode < model.matrices.size(), effective.size() == model.tests.size().
   void run(std::size_t mode, std::span<const TestResult> effective);
   const LabelSets& labels() const { return labels_; }
@@ -84,6 +98,9 @@ class Diagnoser {
   std::span<const std::size_t> failed_tests() const {  // ascending
     return {failed_.data(), failed_count_};
   }
+  // Whether run() takes the small-model label kernel / group kernel (for the tests).
+  bool small_labels() const { return small_labels_; }
+  bool small_groups() const { return small_groups_; }
 
   // Scratch of the group partition (public so that the free function can share the code).
   struct GroupScratch {
@@ -97,10 +114,25 @@ class Diagnoser {
   };
 
  private:
+  void load_mode(std::size_t mode);
+  void run_small_groups(std::size_t mode);
+
   const fml::CompiledModel* model_;
   std::vector<double> priors_;
+  bool small_labels_ = false;
+  bool small_groups_ = false;
   std::size_t rows_mode_ = static_cast<std::size_t>(-1);  // the mode rows_ holds
   std::vector<core::Bitset::Word> rows_;  // its D-matrix, row t at t·⌈F/64⌉ (contiguous)
+  // Small kernel: pass_table_[(c·16 + m)·W + w] = word w of the union of the rows 4c + i with
+  // bit i of m set; columns_[2f + k] = word k of fault f's column (bit t: D[t][f]).
+  std::vector<core::Bitset::Word> pass_table_;
+  std::vector<std::uint64_t> columns_;
+  std::vector<std::size_t> inconsistent_;  // scratch: room for every test
+  std::vector<std::uint64_t> fail_words_;  // the FAIL tests of the last run, ≥ 2 words
+  std::array<std::uint8_t, 256> slots_{};  // signature hash → group + 1 (0: empty)
+  std::vector<std::array<std::uint64_t, 2>> group_sig_;  // per group: its signature
+  std::vector<std::uint8_t> group_slot_;                 // per group: its slot
+  std::vector<std::uint32_t> multi_;                     // groups with ≥ 2 members
   LabelSets labels_;
   std::vector<std::size_t> failed_;  // room for every test; the first failed_count_ are valid
   std::size_t failed_count_ = 0;

@@ -482,6 +482,103 @@ RC_GTEST_PROP(ReasonerProperty, DiagnoserEqualsTheValueFunctionsAcrossCalls, ())
   }
 }
 
+// The naive rule's labels, single-fault candidates and groups of one mode's matrix, written out
+// with std::set / std::map from the cells (independent of every bitset kernel).
+struct NaiveDiagnosis {
+  std::vector<Label> labels;
+  std::vector<bool> single_fault;
+  std::vector<std::vector<std::size_t>> groups;  // ordered by first fault
+};
+
+NaiveDiagnosis naive_diagnosis(const fml::CompiledModel& model, std::size_t mode,
+                               const std::vector<TestResult>& results) {
+  Case c;
+  c.results = results;
+  for (std::size_t f = 0; f < model.faults.size(); ++f) {
+    std::string row;
+    for (std::size_t t = 0; t < results.size(); ++t)
+      row += model.matrices[mode].cover[t].test(f) ? '1' : '0';
+    c.rows.push_back(row);
+  }
+  NaiveDiagnosis n;
+  n.labels = naive_labels(c);
+  const bool any_fail = std::count(results.begin(), results.end(), TestResult::fail) > 0;
+  std::map<std::string, std::vector<std::size_t>> by_known_row;
+  for (std::size_t f = 0; f < c.rows.size(); ++f) {
+    bool sf = any_fail && n.labels[f] != Label::good;
+    std::string known_row;
+    for (std::size_t t = 0; t < results.size(); ++t) {
+      if (results[t] == TestResult::fail && c.rows[f][t] != '1') sf = false;
+      if (results[t] != TestResult::unknown) known_row += c.rows[f][t];
+    }
+    n.single_fault.push_back(sf);
+    if (n.labels[f] == Label::suspect) by_known_row[known_row].push_back(f);
+  }
+  for (auto& [row, faults] : by_known_row) n.groups.push_back(faults);
+  std::sort(n.groups.begin(), n.groups.end());
+  return n;
+}
+
+// The small-model kernel (≤ 128 faults: GOOD from the 4-row union table; with ≤ 128 tests too,
+// groups from hashed column signatures) equals the generic word loops and the naive rule, on
+// 1–130 faults (one word, two words, and just past the kernel's limit) and 1–140 tests, call
+// after call with changing results — from all-fail (many suspects, the AOS hard case) to mostly
+// passed — and a mode switch to a matrix with duplicated fault columns (large groups, colliding
+// signatures).
+RC_GTEST_PROP(ReasonerProperty, SmallModelKernelEqualsTheGenericPathAndTheNaiveRule, ()) {
+  const Case c = *gen_large_case(130, 140);
+  const std::size_t faults = c.rows.size(), tests = c.results.size();
+  std::mt19937 rng(*rc::gen::arbitrary<std::uint32_t>());
+  auto model = model_from_rows(c.rows, 2);
+  for (std::size_t f = 0; f < faults; ++f) {
+    model.faults[f].prior = c.priors[f];
+    const std::size_t twin = rng() % 3 == 0 ? rng() % (f + 1) : f;  // f's column in mode 1
+    for (std::size_t t = 0; t < tests; ++t)
+      model.matrices[1].cover[t].set(
+          f, twin == f ? rng() % 5 == 0 : model.matrices[1].cover[t].test(twin));
+  }
+  Diagnoser fast(model);
+  Diagnoser generic(model, Diagnoser::Kernel::generic);
+  RC_ASSERT(fast.small_labels() == (faults <= 128));
+  RC_ASSERT(fast.small_groups() == (faults <= 128 && tests <= 128));
+  RC_ASSERT(!generic.small_labels() && !generic.small_groups());
+  const int calls = *rc::gen::inRange(1, 6);
+  for (int k = 0; k < calls; ++k) {
+    const std::size_t mode = rng() % 2;
+    const unsigned pass_pct = std::array{0U, 10U, 50U, 90U}[rng() % 4];
+    std::vector<TestResult> effective;
+    for (std::size_t t = 0; t < tests; ++t) {
+      const unsigned x = rng() % 100;
+      effective.push_back(k == 0         ? c.results[t]
+                          : x < pass_pct ? TestResult::pass
+                          : x % 4 == 0   ? TestResult::unknown
+                                         : TestResult::fail);
+    }
+    fast.run(mode, effective);
+    generic.run(mode, effective);
+    RC_ASSERT(fast.labels() == generic.labels());
+    RC_ASSERT(std::vector<AmbiguityGroup>(fast.groups().begin(), fast.groups().end()) ==
+              std::vector<AmbiguityGroup>(generic.groups().begin(), generic.groups().end()));
+    RC_ASSERT(
+        std::vector<std::size_t>(fast.failed_tests().begin(), fast.failed_tests().end()) ==
+        std::vector<std::size_t>(generic.failed_tests().begin(), generic.failed_tests().end()));
+    const NaiveDiagnosis want = naive_diagnosis(model, mode, effective);
+    const LabelSets& l = fast.labels();
+    for (std::size_t f = 0; f < faults; ++f) {
+      const Label got = l.bad.test(f)       ? Label::bad
+                        : l.suspect.test(f) ? Label::suspect
+                        : l.good.test(f)    ? Label::good
+                                            : Label::unknown;
+      RC_ASSERT(got == want.labels[f]);
+      RC_ASSERT(l.unknown.test(f) == (want.labels[f] == Label::unknown));
+      RC_ASSERT(l.single_fault.test(f) == want.single_fault[f]);
+    }
+    std::vector<std::vector<std::size_t>> got_groups;
+    for (const AmbiguityGroup& g : fast.groups()) got_groups.push_back(g.faults);
+    RC_ASSERT(got_groups == want.groups);
+  }
+}
+
 RC_GTEST_PROP(ReasonerProperty, CandidatesAndMinimalDiagnosesEqualBruteForce, ()) {
   const Case c = *gen_case(8, 8);
   const std::size_t cap = *rc::gen::inRange<std::size_t>(1, 9);
