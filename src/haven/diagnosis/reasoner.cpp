@@ -211,8 +211,9 @@ std::size_t labels_from_rows(const Rows& rows, std::size_t fault_count,
 // lookups are independent of each other — unlike a bit walk over the passed tests, whose
 // serial countr_zero / clear-lowest-bit chain costs ~2 cycles per passed test — and there are
 // ⌈T/4⌉ of them whatever the number of passes. Then one pass over the failed tests as in
-// derive_from_failed. failed[0, returned count) gets the failed tests, ascending; fail_mask the
-// FAIL bits of the first 128 tests; `inconsistent` is scratch with room for every test.
+// derive_from_failed, straight from the FAIL bits. failed[0, returned count) gets the failed
+// tests, ascending; fail_words[⌈T/64⌉] the FAIL bits (word k: tests 64k..64k+63);
+// `inconsistent` is scratch with room for every test.
 // Precondition: every set of `out` has the model's size.
 template <std::size_t kWords>
 std::size_t small_model_labels(const Bitset::Word* table, const Bitset::Word* rows,
@@ -883,7 +884,7 @@ Diagnoser::Diagnoser(const fml::CompiledModel& model, Kernel kernel)
     groups_.resize(faults);
     group_sig_.resize(faults);
     group_slot_.resize(faults);
-    multi_.reserve(faults);
+    multi_.resize(faults);
   }
 }
 
@@ -931,15 +932,22 @@ void Diagnoser::load_mode(std::size_t mode) {
 // and members ascending, as build_groups sorts them.
 void Diagnoser::run_small_groups(std::size_t mode) {
   const Bitset& suspect = labels_.suspect;
+  // Base pointers in locals: the stores into the group vectors could alias the members, so
+  // the compiler would otherwise reload every vector's data pointer for each suspect.
+  std::uint8_t* const slots = slots_.data();
+  std::uint8_t* const group_slot = group_slot_.data();
+  std::array<std::uint64_t, 2>* const group_sig = group_sig_.data();
+  AmbiguityGroup* const groups = groups_.data();
+  std::uint32_t* const multi = multi_.data();
+  const std::uint64_t* const columns = columns_.data();
   // Empty the slots the last run used: one by one when there were few (most runs: a 256-byte
   // fill would cost more than the groups), else all at once.
   const std::size_t last_count = group_count_;
   if (last_count > 16)
     slots_.fill(0);
   else
-    for (std::size_t g = 0; g < last_count; ++g) slots_[group_slot_[g]] = 0;
-  multi_.clear();
-  std::size_t count = 0;
+    for (std::size_t g = 0; g < last_count; ++g) slots[group_slot[g]] = 0;
+  std::size_t count = 0, multi_count = 0;
   const std::uint64_t fail0 = fail_words_[0], fail1 = fail_words_[1];
   for (std::size_t w = 0; w < suspect.word_count(); ++w) {
     Bitset::Word bits = suspect.words()[w];
@@ -947,30 +955,31 @@ void Diagnoser::run_small_groups(std::size_t mode) {
       const std::size_t f =
           w * Bitset::kWordBits + static_cast<std::size_t>(std::countr_zero(bits));
       bits &= bits - 1;
-      const std::uint64_t s0 = columns_[2 * f] & fail0, s1 = columns_[2 * f + 1] & fail1;
+      const std::uint64_t s0 = columns[2 * f] & fail0, s1 = columns[2 * f + 1] & fail1;
       for (std::size_t h = signature_slot(s0, s1);; h = (h + 1) % slots_.size()) {
-        const std::size_t slot = slots_[h];
+        const std::size_t slot = slots[h];
         if (slot == 0) {
-          slots_[h] = static_cast<std::uint8_t>(count + 1);
-          group_slot_[count] = static_cast<std::uint8_t>(h);
-          group_sig_[count] = {s0, s1};
-          AmbiguityGroup& group = groups_[count++];
+          slots[h] = static_cast<std::uint8_t>(count + 1);
+          group_slot[count] = static_cast<std::uint8_t>(h);
+          group_sig[count] = {s0, s1};
+          AmbiguityGroup& group = groups[count++];
           group.faults.clear();
-          group.faults.push_back(f);
-          group.entropy_bits = 0;  // what finish_group gives a single fault
+          group.faults.push_back(f);  // capacity kept from earlier runs: no allocation
+          group.entropy_bits = 0;     // what finish_group gives a single fault
           group.procedures.clear();
           break;
         }
-        if (group_sig_[slot - 1][0] == s0 && group_sig_[slot - 1][1] == s1) {
-          std::vector<std::size_t>& members = groups_[slot - 1].faults;
+        if (group_sig[slot - 1][0] == s0 && group_sig[slot - 1][1] == s1) {
+          std::vector<std::size_t>& members = groups[slot - 1].faults;
           members.push_back(f);
-          if (members.size() == 2) multi_.push_back(static_cast<std::uint32_t>(slot - 1));
+          if (members.size() == 2) multi[multi_count++] = static_cast<std::uint32_t>(slot - 1);
           break;
         }
       }
     }
   }
-  for (const std::uint32_t g : multi_) finish_group(*model_, mode, priors_, groups_[g]);
+  for (std::size_t i = 0; i < multi_count; ++i)
+    finish_group(*model_, mode, priors_, groups[multi[i]]);
   group_count_ = count;
 }
 

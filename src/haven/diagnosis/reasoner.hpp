@@ -132,7 +132,7 @@ class Diagnoser {
   std::array<std::uint8_t, 256> slots_{};  // signature hash → group + 1 (0: empty)
   std::vector<std::array<std::uint64_t, 2>> group_sig_;  // per group: its signature
   std::vector<std::uint8_t> group_slot_;                 // per group: its slot
-  std::vector<std::uint32_t> multi_;                     // groups with ≥ 2 members
+  std::vector<std::uint32_t> multi_;                     // scratch: groups with ≥ 2 members
   LabelSets labels_;
   std::vector<std::size_t> failed_;  // room for every test; the first failed_count_ are valid
   std::size_t failed_count_ = 0;
