@@ -1,7 +1,6 @@
 #include "haven/prognostics/energy.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -348,10 +347,10 @@ class Run {
 
 // x^p for x = 1 + delta near 1. Along one segment the current changes by a few per cent at
 // most, so Peukert's (I / I_ref)^(k - 1) is carried from a known state by the binomial series
-// sum C(p, n) delta^n: its coefficients are computed once per prediction, and Horner runs over
-// just the terms that |delta| needs for rounding (|C(p, n)| <= 1 for |p| <= 1, so n + 1 terms
-// with |delta|^(n+1) <= 2^-58 suffice: 4 to 6 for the usual |delta| ~ 1e-4 ... 1e-3 of an RK4
-// stage, 10 at the cap of 1/64, beyond which pow is as fast).
+// sum C(p, n) delta^n: its coefficients are computed once per prediction, and Horner runs up to
+// the degree n whose first omitted term |C(p, n+1)| |delta|^(n+1) is below 1e-16 (the terms
+// fall by |delta| < 1/64 each, so that is the relative error): degree 3 to 5 for the usual
+// |delta| ~ 1e-4 ... 3e-3 of an RK4 stage; beyond the cap of 1/64 pow is as fast.
 class NearOnePower {
  public:
   explicit NearOnePower(double exponent) : p_(exponent) {
@@ -360,14 +359,15 @@ class NearOnePower {
       c_[n] = c_[n - 1] * (exponent - static_cast<double>(n - 1)) / static_cast<double>(n);
   }
   double operator()(double x) const { return evaluate(x, degree_for(x - 1.0)); }
-  // The degree of the series good to rounding for every |delta| <= delta_bound; -1: use pow.
+  // The degree of the series good to 1e-16 for every |delta| <= delta_bound; -1: use pow.
   int degree_for(double delta_bound) const {
     if (p_ == 0.0) return 0;
     const double d = std::abs(delta_bound);
     if (!(d < 1.0 / 64.0) || std::abs(p_) > 1.0) return -1;
-    // d < 2^-j with j from the binary exponent (j >= 6 here); degree n with (n + 1) j >= 58.
-    const int j = 1022 - static_cast<int>((std::bit_cast<std::uint64_t>(d) >> 52) & 0x7ff);
-    return j >= 58 ? 1 : (58 + j - 1) / j - 1;
+    double d_power = d;  // d^(n+1)
+    for (std::size_t n = 0; n + 1 < c_.size(); ++n, d_power *= d)
+      if (std::abs(c_[n + 1]) * d_power <= 1e-16) return static_cast<int>(n);
+    return static_cast<int>(c_.size()) - 1;
   }
   double evaluate(double x, int degree) const {
     if (degree < 0) return std::pow(x, p_);
@@ -449,6 +449,33 @@ class CellDischarge {
     const double w = std::sqrt(std::max(u * u - c_, 0.0));
     const double x = (top.u_v + top.w_v) / (u + w);
     return top.speed_per_s * x * peukert_.evaluate(x, degree);
+  }
+  // The SoC drop over `h` seconds from `top` on `line` (slope m > 0) by the Taylor series of
+  // the drop sigma(t), whose derivatives follow from the top state alone: with v the speed,
+  // g = d ln v / d sigma = k m / w, g' = k m^2 u / w^3, g'' = k m^3 (3 u^2 / w^5 - 1 / w^3),
+  // g''' = k m^4 (15 u^3 / w^7 - 9 u / w^5), sigma^(n) = v^n P_n with P_1 = 1,
+  // P_(n+1) = n g P_n + dP_n / dsigma. In tau = v h, q = m tau / w, r = u / w:
+  //   sigma / tau = 1 + A1 / 2 + A2 / 6 + A3 / 24 + A4 / 120,   A1 = k q,
+  //   A2 = q^2 (2 k^2 + k r),   A3 = q^3 (6 k^3 + 7 k^2 r + k (3 r^2 - 1)),
+  //   A4 = q^4 (24 k^4 + 46 k^3 r + 11 k^2 (3 r^2 - 1) + 7 k^2 r^2 + k (15 r^3 - 9 r)).
+  // Against the exact solution (40-digit quadrature, k in [1, 2], u / w up to 10) its error is
+  // below 0.08 tau e^5 with e = q (k + r); accepted when tau e^5 <= 1e-12, i.e. an error under
+  // 1e-13 of SoC (a typical leg has e ~ 5e-3), else nullopt (RK4 or the closed form then). No
+  // square root and one division: a fraction of an RK4 step's cost.
+  std::optional<double> taylor_drop(const OcvLine& line, const State& top, double h) const {
+    if (!(top.w_v > 0.0) || !(line.slope_v > 0.0)) return std::nullopt;
+    const double inv_w = 1.0 / top.w_v;
+    const double tau = h * top.speed_per_s;
+    const double q = line.slope_v * tau * inv_w, r = top.u_v * inv_w, k = k_;
+    const double e = q * (k + r), e2 = e * e;
+    if (!(tau * e2 * e2 * e <= 1e-12)) return std::nullopt;
+    const double k2 = k * k, r2 = r * r;
+    const double a1 = k;
+    const double a2 = 2.0 * k2 + k * r;
+    const double a3 = 6.0 * k2 * k + 7.0 * k2 * r + k * (3.0 * r2 - 1.0);
+    const double a4 = 24.0 * k2 * k2 + 46.0 * k2 * k * r + 11.0 * k2 * (3.0 * r2 - 1.0) +
+                      7.0 * k2 * r2 + k * r * (15.0 * r2 - 9.0);
+    return tau * (1.0 + q * (a1 / 2.0 + q * (a2 / 6.0 + q * (a3 / 24.0 + q * a4 / 120.0))));
   }
   // An upper bound of the speed at `current_a` >= ref's current: (1 + delta)^p <= 1 + p delta
   // for p = k - 1 in [0, 1] (Bernoulli), cheaper than the series where a bound will do.
@@ -708,7 +735,9 @@ Prediction Predictor::predict(std::span<const Segment> segments, double start_so
             const double allowed_soc =
                 std::min({kMaxStepSoc, kMaxRateChange * w_f / (k * line.slope_v),
                           kMaxRateChange * w_f * w_f / (u_f * line.slope_v)});
-            if (h * floor_speed <= allowed_soc) {
+            if (const std::optional<double> drop = cell.taylor_drop(line, top, h)) {
+              soc_b = soc - *drop;
+            } else if (h * floor_speed <= allowed_soc) {
               // Every stage lies within h * floor_speed below, where the current is up by at
               // most e^(m dSoC / w_f) - 1 <= 1.03 m dSoC / w_f (m dSoC / w_f <= 0.05 here).
               const int degree =

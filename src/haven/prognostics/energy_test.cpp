@@ -1,9 +1,11 @@
 #include "haven/prognostics/energy.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <span>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -537,6 +539,181 @@ RC_GTEST_PROP(Prediction, PiecewiseCellIntegrationMatchesTheFineStepReference, (
       // Only a threshold met at the very end of the plan may be in one run and not the other.
       const auto& only = a ? a : b;
       RC_ASSERT(std::abs(only->t_s - fast.end_t_s) <= 0.01);
+    }
+  }
+}
+
+// --- the piecewise cell integration against an independent brute-force oracle ----------------
+// Written from prognostics.md's formulas alone, sharing no code with energy.cpp but the power of
+// a segment: OCV by a plain scan of the table, current from the quadratic, Peukert's charge
+// rate, classical RK4 at 0.01 s (a step whose stage has no real current is split down to 1e-7 s,
+// where the pack collapses), every event where its quantity crosses its threshold, by linear
+// interpolation inside the step.
+struct OracleRun {
+  bool completed = true;
+  double end_t_s = 0.0, end_soc = 0.0, min_voltage_v = std::numeric_limits<double>::infinity();
+  double max_current_a = 0.0;
+  std::array<double, kEventKindCount> event_t_s{-1, -1, -1, -1, -1};
+};
+
+OracleRun fine_step_oracle(const CellPack& pack, std::span<const double> powers_w,
+                           std::span<const double> durations_s, double start_soc,
+                           const Limits& limits, const Perturbation& p) {
+  const double r =
+      pack.cell_resistance_ohm * pack.series / pack.parallel * p.battery.resistance_factor;
+  const double q = pack.cell_capacity_ah * pack.parallel * 3600.0 * p.battery.capacity_factor;
+  const double i_ref = pack.cell_capacity_ah * pack.parallel / pack.peukert_rated_hours;
+  // Current for `power` at `soc`; NaN when the quadratic has no real root.
+  auto current = [&](double soc, double power) {
+    const double v = plain_ocv(pack, soc);
+    const double disc = v * v - 4.0 * r * power;
+    if (power == 0.0) return 0.0;
+    if (disc < 0.0 || v <= 0.0) return std::nan("");
+    return (v - std::sqrt(disc)) / (2.0 * r);
+  };
+  auto rate = [&](double i) { return -i * std::pow(i / i_ref, pack.peukert_exponent - 1.0) / q; };
+  OracleRun out;
+  double soc = std::clamp(start_soc + p.start_soc_offset, 0.0, 1.0), t = 0.0;
+  auto mark = [&](EventKind kind, double when) {
+    double& slot = out.event_t_s[static_cast<std::size_t>(kind)];
+    if (slot < 0.0) slot = when;
+  };
+  // Event quantities at a state, each oriented so that the event holds when it is below 0.
+  auto margins = [&](double s, double i) {
+    const double v = plain_ocv(pack, s) - i * r;
+    return std::array<double, 3>{s - limits.reserve_soc_fraction, v - limits.min_voltage_v,
+                                 limits.max_current_a - i};
+  };
+  auto note = [&](double s, double cur) {
+    out.min_voltage_v = std::min(out.min_voltage_v, plain_ocv(pack, s) - cur * r);
+    out.max_current_a = std::max(out.max_current_a, cur);
+  };
+  // Where the pack collapses it gives its largest power, at V_oc / 2.
+  auto note_collapse = [&](double s, double power) {
+    const double v = 0.5 * plain_ocv(pack, s);
+    out.min_voltage_v = std::min(out.min_voltage_v, v);
+    out.max_current_a = std::max(out.max_current_a, v > 0.0 ? power / v : 0.0);
+  };
+  for (std::size_t seg = 0; seg < powers_w.size(); ++seg) {
+    const double power = powers_w[seg];
+    double i = current(soc, power);
+    if (std::isnan(i)) {
+      note_collapse(soc, power);
+      for (EventKind k :
+           {EventKind::voltage_cutoff, EventKind::current_limit, EventKind::no_solution})
+        mark(k, t);
+      out.completed = false;
+      break;
+    }
+    note(soc, i);
+    std::array<double, 3> m0 = margins(soc, i);
+    for (std::size_t k = 0; k < 3; ++k)
+      if (m0[k] < 0.0) mark(static_cast<EventKind>(k), t);
+    if (soc <= 0.0) mark(EventKind::depleted, t);
+    const double end = t + durations_s[seg];
+    while (t < end - 1e-12 && out.completed) {
+      double dt = std::min(0.01, end - t);
+      double next = soc;
+      bool collapsed = false;
+      for (;;) {
+        const double i1 = current(soc, power);
+        const double k1 = rate(i1);
+        const double i2 = current(std::max(soc + 0.5 * dt * k1, 0.0), power);
+        const double k2 = rate(i2);
+        const double i3 = current(std::max(soc + 0.5 * dt * k2, 0.0), power);
+        const double k3 = rate(i3);
+        const double i4 = current(std::max(soc + dt * k3, 0.0), power);
+        const double k4 = rate(i4);
+        if (!std::isnan(i2 + i3 + i4)) {
+          next = soc <= 0.0 ? 0.0 : soc + dt * (k1 + 2 * k2 + 2 * k3 + k4) / 6.0;
+          break;
+        }
+        if (dt < 1e-7) {
+          collapsed = true;
+          break;
+        }
+        dt *= 0.5;
+      }
+      if (collapsed) {
+        note_collapse(soc, power);
+        for (EventKind k :
+             {EventKind::voltage_cutoff, EventKind::current_limit, EventKind::no_solution})
+          mark(k, t);
+        out.completed = false;
+        break;
+      }
+      const double raw = next;
+      next = std::max(next, 0.0);
+      const double i_next = current(next, power);
+      const std::array<double, 3> m1 = margins(next, i_next);
+      for (std::size_t k = 0; k < 3; ++k)
+        if (m0[k] >= 0.0 && m1[k] < 0.0)
+          mark(static_cast<EventKind>(k), t + dt * m0[k] / (m0[k] - m1[k]));
+      if (soc > 0.0 && raw <= 0.0) mark(EventKind::depleted, t + dt * soc / (soc - raw));
+      soc = next;
+      t += dt;
+      m0 = m1;
+      note(soc, i_next);
+    }
+    if (!out.completed) break;
+  }
+  out.end_t_s = t;
+  out.end_soc = soc;
+  return out;
+}
+
+// The default (piecewise) integration of the cell form against that oracle, on random packs
+// (11-24 OCV points, flat pieces, Peukert 1-1.15), random plans (fixed powers up to 6 C, so
+// that packs collapse, and flown segments), limits and the pessimistic corner: end SoC within
+// 1e-7, event and end times within 0.02 s (the oracle's 0.01 s step), extremes within 1e-6.
+RC_GTEST_PROP(Prediction, PiecewiseCellIntegrationMatchesAnIndependentFineStepOracle, ()) {
+  CellPack pack = random_pack();
+  pack.peukert_rated_hours = *rc::gen::inRange(5, 200) / 10.0;
+  const Predictor predictor(PowerModel(s1000()), cells(pack));
+  const Battery& battery = predictor.battery();
+  const double full_w = battery.ocv_v(1.0) * battery.charge_c() / 3600.0;  // ~1 h at 1 C
+  Perturbation p;
+  if (*rc::gen::arbitrary<bool>()) p = Uncertainty{}.corner();
+  const int n = *rc::gen::inRange(1, 5);
+  std::vector<Segment> segments;
+  std::vector<double> powers, durations;
+  for (int i = 0; i < n; ++i) {
+    Segment s;
+    s.duration_s = *rc::gen::inRange(1, 2000) / 10.0;
+    if (*rc::gen::arbitrary<bool>()) {
+      s.power_w = full_w * *rc::gen::inRange(0, 600) / 100.0;
+    } else {
+      s.ground_speed_mps = *rc::gen::inRange(0, 100) / 10.0;
+      s.climb_mps = *rc::gen::inRange(-20, 25) / 10.0;
+      s.headwind_mps = *rc::gen::inRange(-50, 50) / 10.0;
+    }
+    segments.push_back(s);
+    powers.push_back(predictor.segment_power_w(s, p));
+    durations.push_back(s.duration_s);
+  }
+  Limits limits;
+  limits.reserve_soc_fraction = *rc::gen::inRange(0, 50) / 100.0;
+  limits.min_voltage_v = pack.series * *rc::gen::inRange(300, 380) / 100.0;
+  limits.max_current_a = *rc::gen::arbitrary<bool>() ? std::numeric_limits<double>::infinity()
+                                                     : pack.parallel * pack.cell_capacity_ah *
+                                                           *rc::gen::inRange(5, 60) / 10.0;
+  const double start = *rc::gen::inRange(50, 1001) / 1000.0;
+
+  const OracleRun ref = fine_step_oracle(pack, powers, durations, start, limits, p);
+  const Prediction fast = predictor.predict(segments, start, limits, p);
+  RC_ASSERT(fast.completed == ref.completed);
+  RC_ASSERT(std::abs(fast.end_t_s - ref.end_t_s) <= 0.02);
+  RC_ASSERT(std::abs(fast.end_soc_fraction - ref.end_soc) <= 1e-7);
+  RC_ASSERT(std::abs(fast.min_voltage_v - ref.min_voltage_v) <= 1e-6 * ref.min_voltage_v + 1e-6);
+  RC_ASSERT(std::abs(fast.max_current_a - ref.max_current_a) <= 1e-6 * ref.max_current_a + 1e-6);
+  for (std::size_t k = 0; k < kEventKindCount; ++k) {
+    const auto& a = fast.events[k];
+    const double b = ref.event_t_s[k];
+    if (a && b >= 0.0) {
+      RC_ASSERT(std::abs(a->t_s - b) <= 0.02);
+    } else if (a || b >= 0.0) {
+      // Only a threshold met at the very end of the plan may be in one run and not the other.
+      RC_ASSERT(std::abs((a ? a->t_s : b) - fast.end_t_s) <= 0.02);
     }
   }
 }
