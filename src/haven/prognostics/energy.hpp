@@ -288,13 +288,17 @@ struct Prediction {
 
 // How the cell form integrates (the parametric form is always exact per segment).
 enum class CellIntegration {
-  // Default. Power is constant over a segment and V_oc linear on each OCV piece, so dSoC/dt is
-  // a smooth function of SoC alone within a piece: RK4 steps as long as the segment (at most
-  // 0.05 of SoC and 5 % of change in the rate), never across a breakpoint (a step that would reach
-  // one ends exactly there, at
-  // the time given by 3-point Gauss-Legendre quadrature of dt/dSoC); event SoCs in closed form
-  // (each is a threshold on V_oc), their times by the same quadrature. Agrees with `rk4` at
-  // 0.01 s within 1e-7 of SoC and 0.01 s of event time (energy_test.cpp property).
+  // Default. Power is constant over a segment and V_oc linear on each OCV piece, and there the
+  // time is a closed form of the current (u = P / I + R I, so dt/dI = Q I_ref^(k-1) / m
+  // (P I^(-2-k) - R I^(-k)) integrates exactly for any Peukert exponent k): the time to the
+  // breakpoint below, to the collapse and to every event (each a threshold on V_oc, its SoC in
+  // closed form) is exact. A segment's end inside a piece is one 4th-order Taylor step of the
+  // SoC drop from the step's start (accepted when its error bound is < 1e-13 of SoC; typical
+  // legs), else one RK4 step (at most 0.05 of SoC and 5 % of change in the rate), else the
+  // closed form solved by Newton (long spans, near the collapse). Agrees with `rk4` at 0.01 s
+  // within 1e-7 of SoC and 0.01 s of event time, and with an independent RK4 oracle at 0.01 s
+  // within 1e-7 and 0.02 s (energy_test.cpp properties). Cost: about one power-model call
+  // and a few dozen flops per segment (one pow), the closed form (log1p, expm1) per breakpoint.
   piecewise,
   // The reference: classical RK4 with steps of at most `max_step_s`, events by bisection.
   rk4,
