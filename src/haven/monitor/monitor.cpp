@@ -26,12 +26,29 @@ namespace {
 
 // "No such position": far below any step, so that `last >= lo` is false for every window.
 constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::min() / 4;
+constexpr std::uint32_t kNoVnode = std::numeric_limits<std::uint32_t>::max();
 
 constexpr std::uint8_t kNo = static_cast<std::uint8_t>(Truth::no);
 constexpr std::uint8_t kYes = static_cast<std::uint8_t>(Truth::yes);
 constexpr std::uint8_t kUnknown = static_cast<std::uint8_t>(Truth::unknown);
-// Kleene negation on the byte encoding (no ↔ yes, unknown stays).
-constexpr std::uint8_t neg_byte(std::uint8_t v) { return v == kUnknown ? v : v ^ 1u; }
+// How a node reads a child's verdict byte: as is, or Kleene-negated (no <-> yes, unknown stays).
+// A 4-entry byte table packed in a word, so that `!` costs no node of its own and no branch:
+// F = !G!, R = !(!U!), O = !H!, T = !(!S!), a || b = !(!a && !b), a -> b = !(a && !b).
+constexpr std::uint32_t kAsIs = 0x00020100u;     // 0 -> 0, 1 -> 1, 2 -> 2
+constexpr std::uint32_t kNegated = 0x00020001u;  // 0 -> 1, 1 -> 0, 2 -> 2
+constexpr std::uint8_t through(std::uint32_t table, std::uint8_t v) {
+  return static_cast<std::uint8_t>(table >> (8u * v));
+}
+static_assert(through(kNegated, kNo) == kYes && through(kNegated, kYes) == kNo &&
+              through(kNegated, kUnknown) == kUnknown && through(kAsIs, kUnknown) == kUnknown);
+// Kleene AND on known bytes: no if either is no, else unknown if either is unknown, else yes.
+constexpr std::uint8_t and_bytes(std::uint8_t a, std::uint8_t b) {
+  return std::min(a, b) == kNo ? kNo : std::max(a, b);
+}
+// Kleene XOR on known bytes: unknown if either is unknown.
+constexpr std::uint8_t xor_bytes(std::uint8_t a, std::uint8_t b) {
+  return std::max(a, b) == kUnknown ? kUnknown : static_cast<std::uint8_t>(a ^ b);
+}
 
 // ---- value layer: signals, arithmetic, comparisons, limit checks, filters (one step, no delay)
 
@@ -93,39 +110,64 @@ Sample numeric(double v, Status s) {
 
 // ---- temporal layer: every node emits its verdicts in step order into a ring buffer
 
+// Negations live on the edges (see `through`), so one operator each: AND covers && || ->, XOR
+// covers xor <->, G covers F, U covers R, H covers O, S covers T. The *_sync variants are for
+// nodes whose children are synchronous — they emit exactly one verdict per step, for that step
+// (atoms, and boolean and past-time operators over synchronous children) — so that the node
+// emits its verdict for step k at step k with no cursors to check: O(1) and branch-light.
 enum class TOp : std::uint8_t {
   atom,
-  not_op,
+  and_sync,
+  xor_sync,
+  historically_sync,
+  since_sync,
   and_op,
-  or_op,
   xor_op,
-  implies,
-  iff,
   always,
   until,
   historically,
   since,
 };
 
+bool has_two_children(TOp op) {
+  return op == TOp::and_sync || op == TOp::xor_sync || op == TOp::since_sync || op == TOp::and_op ||
+         op == TOp::xor_op || op == TOp::until || op == TOp::since;
+}
+bool is_sync(TOp op) {
+  return op == TOp::atom || op == TOp::and_sync || op == TOp::xor_sync ||
+         op == TOp::historically_sync || op == TOp::since_sync;
+}
+
+// A node's verdicts live in a power-of-two ring inside one arena shared by all nodes (Impl::ring);
+// the hot fields come first.
 struct TNode {
   TOp op = TOp::atom;
-  bool neg = false;              // F = ¬G¬, R = ¬(¬U¬), O = ¬H¬, T = ¬(¬S¬)
-  std::uint32_t c0 = 0, c1 = 0;  // children (atom: vnode)
-  std::int64_t lo = 0, hi = 0;
+  std::uint32_t c0 = 0, c1 = 0;                // children (atom: vnode)
+  std::uint32_t read0 = kAsIs, read1 = kAsIs;  // how c0 / c1 are read (`through`)
+  // Ring of verdicts, mask + 1 of them. Truth, not a char type: a store through a char pointer
+  // may alias every field of every node, and the compiler would reload them after each push.
+  Truth* buf = nullptr;
+  std::int64_t mask = 0;
   std::int64_t done = 0;  // verdicts emitted for steps [0, done)
-  std::int64_t horizon = 0;
-  std::int64_t need = 2;  // positions the parents may still read behind `done`
+  std::int64_t lo = 0, hi = 0;
   // cursors and last/first positions; their meaning depends on op (see advance_*)
   std::int64_t r0 = 0, r1 = 0;
   std::int64_t s0 = kNever, s1 = kNever, s2 = kNever, s3 = kNever;
-  std::vector<std::uint8_t> buf;
-  std::int64_t mask = 0;
+  std::int64_t horizon = 0;
+  std::int64_t need = 2;    // positions the parents may still read behind `done`
+  std::size_t ring_at = 0;  // offset of the ring in the arena
 
-  std::uint8_t get(std::int64_t j) const { return buf[static_cast<std::size_t>(j & mask)]; }
+  std::uint8_t get(std::int64_t j) const { return static_cast<std::uint8_t>(buf[j & mask]); }
   void push(std::uint8_t v) {
-    buf[static_cast<std::size_t>(done & mask)] = v;
+    buf[done & mask] = static_cast<Truth>(v);
     ++done;
   }
+};
+
+// A reference to a compiled subformula: its node, read negated or not.
+struct TRef {
+  std::uint32_t node = 0;
+  bool negated = false;
 };
 
 // A FIFO on a power-of-two ring that grows by doubling and never shrinks: unlike std::deque,
@@ -168,6 +210,10 @@ struct Monitor::Impl {
 
   std::vector<VNode> vnodes;
   std::vector<Sample> vals;
+  // The value node of each input (kNoVnode: none), written by update_inputs directly, and the
+  // value nodes eval_values computes (all others, in order).
+  std::vector<std::uint32_t> input_vnode;
+  std::vector<std::uint32_t> computed_vnodes;
   std::vector<std::unique_ptr<Filter>> filters;
   std::vector<std::uint32_t> call_args;
   std::vector<Sample> scratch;
@@ -175,10 +221,17 @@ struct Monitor::Impl {
   std::map<std::size_t, std::uint32_t> signal_vnode;  // input index → vnode
   std::map<std::uint32_t, std::uint32_t> atom_tnode;  // vnode → atom tnode
 
-  std::vector<TNode> tnodes;
-  std::map<const Expr*, std::uint32_t> tmemo;
+  std::vector<TNode> tnodes;  // in topological order: children before their parents
+  std::vector<Truth> ring;    // every node's verdict ring, one arena
+  struct Run {
+    TOp op = TOp::atom;
+    std::uint32_t begin = 0, end = 0;  // tnodes[begin, end) all have op
+  };
+  std::vector<Run> runs;
+  std::map<const Expr*, TRef> tmemo;
 
   std::vector<std::uint32_t> formula_top;
+  std::vector<std::uint32_t> formula_read;  // how the top node is read: as is or negated
   std::vector<std::int64_t> formula_reported;
   std::vector<std::uint32_t> watch_vnode, action_vnode;
 
@@ -196,6 +249,7 @@ struct Monitor::Impl {
   std::vector<Slot> slots;
   // Per formula: the slots bound to it, ascending (a verdict visits only those, not every slot).
   std::vector<std::vector<std::uint32_t>> formula_slots;
+  bool formulas_bound = false;  // some test is bound to a formula
   std::vector<std::string> test_ids;
   std::int64_t next_record = 0;
 
@@ -207,7 +261,8 @@ struct Monitor::Impl {
 
   // Empties `records`, keeping each record's result storage for the next ones.
   void recycle_records() {
-    for (TestRecord& r : records) spare_results.push_back(std::move(r.results));
+    for (TestRecord& r : records)
+      if (r.results.capacity() > 0) spare_results.push_back(std::move(r.results));
     records.clear();
   }
 
@@ -278,92 +333,190 @@ struct Monitor::Impl {
     return static_cast<std::uint32_t>(tnodes.size() - 1);
   }
 
-  std::uint32_t compile_t(const ExprPtr& e) {
+  static std::uint32_t reading(TRef r) { return r.negated ? kNegated : kAsIs; }
+
+  // Compiles a boolean expression into temporal nodes. `!` becomes a negated reference; boolean
+  // connectives, even over non-temporal operands, become nodes (synchronous ones when their
+  // operands are), so that the value layer only holds the leaves: signals, comparisons,
+  // arithmetic, filters, limit checks.
+  TRef compile_t(const ExprPtr& e) {
     auto it = tmemo.find(e.get());
     if (it != tmemo.end()) return it->second;
-    TNode n;
-    if (!e->temporal) {
-      n.op = TOp::atom;
-      n.c0 = compile_v(e);
+    const bool connective = e->op == Op::not_op || e->op == Op::and_op || e->op == Op::or_op ||
+                            e->op == Op::implies || e->op == Op::xor_op || e->op == Op::iff;
+    bool operands_bool = true;
+    for (const auto& a : e->args) operands_bool = operands_bool && a->is_bool;
+    TRef out;
+    if (e->op == Op::not_op && operands_bool) {
+      const TRef c = compile_t(e->args.at(0));
+      out = {c.node, !c.negated};
+    } else if (!e->temporal && !(connective && operands_bool)) {
+      const std::uint32_t vnode = compile_v(e);
       // one atom per value node: shared subformulas are evaluated once per step
-      auto a = atom_tnode.find(n.c0);
+      auto a = atom_tnode.find(vnode);
       if (a != atom_tnode.end()) {
-        tmemo.emplace(e.get(), a->second);
-        return a->second;
+        out = {a->second, false};
+      } else {
+        TNode n;
+        n.op = TOp::atom;
+        n.c0 = vnode;
+        out = {add_t(std::move(n)), false};
+        atom_tnode.emplace(vnode, out.node);
       }
     } else {
+      TNode n;
+      const TRef a = compile_t(e->args.at(0));
+      const TRef b = e->args.size() > 1 ? compile_t(e->args[1]) : TRef{};
+      n.c0 = a.node;
+      n.c1 = b.node;
+      // (op, read a negated, read b negated, result negated)
+      auto set = [&](TOp op, bool na, bool nb, bool nout) {
+        n.op = op;
+        n.read0 = reading({a.node, a.negated != na});
+        n.read1 = reading({b.node, b.negated != nb});
+        out.negated = nout;
+      };
       switch (e->op) {
-        case Op::not_op: n.op = TOp::not_op; break;
-        case Op::and_op: n.op = TOp::and_op; break;
-        case Op::or_op: n.op = TOp::or_op; break;
-        case Op::xor_op: n.op = TOp::xor_op; break;
-        case Op::implies: n.op = TOp::implies; break;
-        case Op::iff: n.op = TOp::iff; break;
-        case Op::always: n.op = TOp::always; break;
-        case Op::eventually:
-          n.op = TOp::always;
-          n.neg = true;
-          break;
-        case Op::until: n.op = TOp::until; break;
-        case Op::release:
-          n.op = TOp::until;
-          n.neg = true;
-          break;
-        case Op::historically: n.op = TOp::historically; break;
-        case Op::once:
-          n.op = TOp::historically;
-          n.neg = true;
-          break;
-        case Op::since: n.op = TOp::since; break;
-        case Op::trigger:
-          n.op = TOp::since;
-          n.neg = true;
-          break;
+        case Op::and_op: set(TOp::and_op, false, false, false); break;
+        case Op::or_op: set(TOp::and_op, true, true, true); break;
+        case Op::implies: set(TOp::and_op, false, true, true); break;
+        case Op::xor_op: set(TOp::xor_op, false, false, false); break;
+        case Op::iff: set(TOp::xor_op, false, false, true); break;
+        case Op::always: set(TOp::always, false, false, false); break;
+        case Op::eventually: set(TOp::always, true, false, true); break;
+        case Op::until: set(TOp::until, false, false, false); break;
+        case Op::release: set(TOp::until, true, true, true); break;
+        case Op::historically: set(TOp::historically, false, false, false); break;
+        case Op::once: set(TOp::historically, true, false, true); break;
+        case Op::since: set(TOp::since, false, false, false); break;
+        case Op::trigger: set(TOp::since, true, true, true); break;
         default: assert(false && "non-boolean temporal expression"); break;
       }
+      if (!has_two_children(n.op)) n.read1 = kAsIs;
       n.lo = e->lo;
       n.hi = e->hi;
-      n.c0 = compile_t(e->args.at(0));
-      if (e->args.size() > 1) n.c1 = compile_t(e->args[1]);
-      const TNode& a = tnodes[n.c0];
-      const std::int64_t ha = a.horizon;
-      const std::int64_t hb = e->args.size() > 1 ? tnodes[n.c1].horizon : 0;
+      const TNode& ca = tnodes[n.c0];
+      const bool two = has_two_children(n.op);
+      const std::int64_t ha = ca.horizon;
+      const std::int64_t hb = two ? tnodes[n.c1].horizon : 0;
+      const bool children_sync = is_sync(ca.op) && (!two || is_sync(tnodes[n.c1].op));
       switch (n.op) {
         case TOp::always: n.horizon = ha + n.hi; break;
         case TOp::until: n.horizon = std::max(ha, hb) + n.hi; break;
-        case TOp::historically: n.horizon = ha; break;
-        default: n.horizon = std::max(ha, hb); break;
+        case TOp::historically:
+          n.horizon = ha;
+          if (children_sync) n.op = TOp::historically_sync;
+          break;
+        case TOp::since:
+          n.horizon = std::max(ha, hb);
+          if (children_sync) n.op = TOp::since_sync;
+          break;
+        case TOp::and_op:
+          n.horizon = std::max(ha, hb);
+          if (children_sync) n.op = TOp::and_sync;
+          break;
+        case TOp::xor_op:
+          n.horizon = std::max(ha, hb);
+          if (children_sync) n.op = TOp::xor_sync;
+          break;
+        default: break;
       }
+      out.node = add_t(std::move(n));
     }
-    const bool atom = n.op == TOp::atom;
-    const std::uint32_t vnode = n.c0;
-    std::uint32_t id = add_t(std::move(n));
-    tmemo.emplace(e.get(), id);
-    if (atom) atom_tnode.emplace(vnode, id);
-    return id;
+    tmemo.emplace(e.get(), out);
+    return out;
   }
 
-  // Each node keeps as many of its verdicts as its readers may still look at: a reader at
-  // horizon h reads no further back than h (+ lo for past operators, which look lo behind).
-  void size_buffers() {
-    // The caller reads every verdict a formula emits in the step it is emitted: at most
-    // horizon + 1 of them.
-    for (std::uint32_t top : formula_top)
-      tnodes[top].need = std::max(tnodes[top].need, tnodes[top].horizon + 2);
-    for (std::size_t i = tnodes.size(); i-- > 0;) {
-      TNode& n = tnodes[i];
+  // Orders the nodes by (level, operator), level = 1 + the children's highest (atoms: 0), and
+  // records the runs of equal operators. Children keep coming before their parents, and a step
+  // dispatches once per run instead of once per node (an indirect jump the predictor misses
+  // often when the operators vary from node to node). Compile-time maps are dropped: they
+  // hold the old indices.
+  void order_nodes() {
+    const std::size_t count = tnodes.size();
+    std::vector<std::uint32_t> level(count, 0);
+    for (std::size_t i = 0; i < count; ++i) {
+      const TNode& n = tnodes[i];
       if (n.op == TOp::atom) continue;
-      const std::int64_t need =
-          n.horizon + 2 + ((n.op == TOp::historically || n.op == TOp::since) ? n.lo : 0);
-      tnodes[n.c0].need = std::max(tnodes[n.c0].need, need);
-      if (n.op != TOp::not_op && n.op != TOp::always && n.op != TOp::historically)
-        tnodes[n.c1].need = std::max(tnodes[n.c1].need, need);
+      level[i] = 1 + level[n.c0];
+      if (has_two_children(n.op)) level[i] = std::max(level[i], 1 + level[n.c1]);
     }
+    std::vector<std::uint32_t> order(count);
+    for (std::uint32_t i = 0; i < count; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return level[a] != level[b] ? level[a] < level[b] : tnodes[a].op < tnodes[b].op;
+    });
+    std::vector<std::uint32_t> new_index(count);
+    for (std::uint32_t i = 0; i < count; ++i) new_index[order[i]] = i;
+    std::vector<TNode> sorted;
+    sorted.reserve(count);
+    for (const std::uint32_t old : order) {
+      TNode n = tnodes[old];
+      if (n.op != TOp::atom) {
+        n.c0 = new_index[n.c0];
+        if (has_two_children(n.op)) n.c1 = new_index[n.c1];
+      }
+      sorted.push_back(n);
+    }
+    tnodes = std::move(sorted);
+    for (std::uint32_t& top : formula_top) top = new_index[top];
+    tmemo.clear();
+    atom_tnode.clear();
+    runs.clear();
+    for (std::uint32_t i = 0; i < count; ++i) {
+      if (runs.empty() || runs.back().op != tnodes[i].op) runs.push_back({tnodes[i].op, i, i});
+      runs.back().end = i + 1;
+    }
+  }
+
+  // Each node keeps as many of its verdicts as its readers may still look at. At the start of
+  // step k every node n has emitted its verdicts up to k - 1 - horizon(n) (its horizon bounds
+  // how late it decides), and no child has emitted beyond k; so a reader that reads no
+  // position older than k - d needs d + 1 entries (+ 1 to spare):
+  //  * G reads each child verdict once, in the step it is emitted: d = horizon(child);
+  //  * U reads from done + lo on: d = horizon - lo; S reads p from done on: d = horizon;
+  //  * H and S (its q) read lo behind their own pending step: d = horizon + lo;
+  //  * the boolean connectives read at their own pending step: d = horizon;
+  //  * the caller reads every verdict a formula emits in the step it is emitted: d = horizon.
+  void size_buffers() {
+    auto at_least = [&](std::uint32_t node, std::int64_t need) {
+      tnodes[node].need = std::max(tnodes[node].need, need);
+    };
+    for (std::uint32_t top : formula_top) at_least(top, tnodes[top].horizon + 2);
+    for (std::size_t i = tnodes.size(); i-- > 0;) {
+      const TNode& n = tnodes[i];
+      switch (n.op) {
+        case TOp::atom: break;
+        case TOp::always: at_least(n.c0, tnodes[n.c0].horizon + 2); break;
+        case TOp::until:
+          at_least(n.c0, n.horizon - n.lo + 2);
+          at_least(n.c1, n.horizon - n.lo + 2);
+          break;
+        case TOp::since:
+        case TOp::since_sync:
+          at_least(n.c0, n.horizon + 2);
+          at_least(n.c1, n.horizon + n.lo + 2);
+          break;
+        case TOp::historically:
+        case TOp::historically_sync: at_least(n.c0, n.horizon + n.lo + 2); break;
+        case TOp::and_sync:
+        case TOp::xor_sync:
+        case TOp::and_op:
+        case TOp::xor_op:
+          at_least(n.c0, n.horizon + 2);
+          at_least(n.c1, n.horizon + 2);
+          break;
+      }
+    }
+    std::size_t total = 0;
     for (TNode& n : tnodes) {
       const auto cap = std::bit_ceil(static_cast<std::uint64_t>(std::max<std::int64_t>(n.need, 2)));
-      n.buf.assign(cap, kUnknown);
+      n.ring_at = total;
       n.mask = static_cast<std::int64_t>(cap - 1);
+      total += cap;
     }
+    ring.assign(total, Truth::unknown);
+    for (TNode& n : tnodes) n.buf = ring.data() + n.ring_at;
   }
 
   // ---- one step
@@ -383,11 +536,12 @@ struct Monitor::Impl {
                            ? held[j]
                            : Sample{0, Status::stale};
       }
+      if (input_vnode[j] != kNoVnode) vals[input_vnode[j]] = input_now[j];
     }
   }
 
   void eval_values() {
-    for (std::size_t i = 0; i < vnodes.size(); ++i) {
+    for (const std::uint32_t i : computed_vnodes) {
       VNode& n = vnodes[i];
       const Sample a =
           n.op == VOp::signal || n.op == VOp::constant || n.op == VOp::tau || n.op == VOp::call
@@ -458,102 +612,163 @@ struct Monitor::Impl {
     }
   }
 
-  void advance(TNode& n, bool at_end) {
-    switch (n.op) {
-      case TOp::atom: n.push(static_cast<std::uint8_t>(truth_of(vals[n.c0]))); return;
-      case TOp::not_op: {
-        const TNode& c = tnodes[n.c0];
-        while (n.done < c.done) n.push(neg_byte(c.get(n.done)));
-        return;
+  std::uint8_t read(const TNode& c, std::uint32_t how, std::int64_t j) const {
+    return through(how, c.get(j));
+  }
+
+  // One step of every node, children before parents: one dispatch per run of equal operators
+  // (see order_nodes), then a tight loop over that run.
+  // kAtEnd: the trace ended after step k; whatever is still open is decided unknown
+  // (synchronous nodes have nothing open).
+  template <bool kAtEnd>
+  void advance_all() {
+    for (const Run& run : runs) {
+      TNode* const first = tnodes.data() + run.begin;
+      TNode* const last = tnodes.data() + run.end;
+      auto each = [&](auto&& kernel) {
+        for (TNode* n = first; n != last; ++n) kernel(*n);
+      };
+      switch (run.op) {
+        case TOp::atom:
+          if (!kAtEnd)
+            each([&](TNode& n) { n.push(static_cast<std::uint8_t>(truth_of(vals[n.c0]))); });
+          break;
+        case TOp::and_sync:
+          if (!kAtEnd)
+            each([&](TNode& n) {
+              n.push(and_bytes(read(tnodes[n.c0], n.read0, k), read(tnodes[n.c1], n.read1, k)));
+            });
+          break;
+        case TOp::xor_sync:
+          if (!kAtEnd)
+            each([&](TNode& n) {
+              n.push(xor_bytes(read(tnodes[n.c0], n.read0, k), read(tnodes[n.c1], n.read1, k)));
+            });
+          break;
+        case TOp::historically_sync:
+          if (!kAtEnd) each([&](TNode& n) { step_historically_sync(n); });
+          break;
+        case TOp::since_sync:
+          if (!kAtEnd) each([&](TNode& n) { step_since_sync(n); });
+          break;
+        case TOp::and_op: each([&](TNode& n) { advance_and(n); }); break;
+        case TOp::xor_op: each([&](TNode& n) { advance_xor(n); }); break;
+        case TOp::always: each([&](TNode& n) { advance_always<kAtEnd>(n); }); break;
+        case TOp::until: each([&](TNode& n) { advance_until<kAtEnd>(n); }); break;
+        case TOp::historically: each([&](TNode& n) { advance_historically(n); }); break;
+        case TOp::since: each([&](TNode& n) { advance_since(n); }); break;
       }
-      case TOp::and_op:
-      case TOp::or_op:
-      case TOp::implies:
-      case TOp::xor_op:
-      case TOp::iff: advance_boolean(n); return;
-      case TOp::always: advance_always(n, at_end); return;
-      case TOp::until: advance_until(n, at_end); return;
-      case TOp::historically: advance_historically(n); return;
-      case TOp::since: advance_since(n); return;
     }
   }
 
-  void advance_boolean(TNode& n) {
+  // H[lo,hi] over a synchronous child, in O(1) a step (R2U2's last-time counters): s0 / s1 are
+  // the last positions of a false / unknown child verdict. The window [k - hi, k - lo] is false
+  // if it holds the last false, else unknown if it holds the last unknown, else true — also
+  // when it is empty (k < lo), since no position is then recorded.
+  void step_historically_sync(TNode& n) {
+    const std::int64_t newest = k - n.lo;  // the child verdict entering the window
+    if (newest >= 0) {
+      const std::uint8_t v = read(tnodes[n.c0], n.read0, newest);
+      n.s0 = v == kNo ? newest : n.s0;
+      n.s1 = v == kUnknown ? newest : n.s1;
+    }
+    const std::int64_t oldest = k - n.hi;  // below 0 near the start: the window is clipped
+    n.push(n.s0 >= oldest ? kNo : (n.s1 >= oldest ? kUnknown : kYes));
+  }
+
+  // p S[lo,hi] q over synchronous children, in O(1) a step: some j in [k - hi, k - lo] with q(j)
+  // and p on (j, k]. s0 / s1: last p false / not true (up to k); s2 / s3: last q true / not
+  // false (up to k - lo). True iff the last q-true is in the window and not before the last
+  // p-not-true; false iff the last q-not-false is before the window or before the last p-false;
+  // else unknown. An empty window (k < lo) has no q position: false.
+  void step_since_sync(TNode& n) {
+    const std::uint8_t pv = read(tnodes[n.c0], n.read0, k);
+    n.s0 = pv == kNo ? k : n.s0;
+    n.s1 = pv != kYes ? k : n.s1;
+    const std::int64_t newest = k - n.lo;
+    if (newest >= 0) {
+      const std::uint8_t qv = read(tnodes[n.c1], n.read1, newest);
+      n.s2 = qv == kYes ? newest : n.s2;
+      n.s3 = qv != kNo ? newest : n.s3;
+    }
+    const std::int64_t oldest = std::max<std::int64_t>(0, k - n.hi);
+    n.push(n.s2 >= std::max(oldest, n.s1) ? kYes : n.s3 < std::max(oldest, n.s0) ? kNo : kUnknown);
+  }
+
+  // AND over operands that may lag (a future-time operand): the verdict for step i comes as
+  // soon as one known operand is false or both are known.
+  void advance_and(TNode& n) {
     const TNode& a = tnodes[n.c0];
     const TNode& b = tnodes[n.c1];
     while (n.done <= k) {
       const std::int64_t i = n.done;
       const bool ka = i < a.done, kb = i < b.done;
-      std::uint8_t va = ka ? a.get(i) : kUnknown;
-      std::uint8_t vb = kb ? b.get(i) : kUnknown;
-      if (n.op == TOp::implies) va = neg_byte(va);
-      if (n.op == TOp::and_op) {
-        if ((ka && va == kNo) || (kb && vb == kNo)) {
-          n.push(kNo);
-        } else if (ka && kb) {
-          n.push(
-              static_cast<std::uint8_t>(truth_and(static_cast<Truth>(va), static_cast<Truth>(vb))));
-        } else {
-          return;
-        }
-      } else if (n.op == TOp::or_op || n.op == TOp::implies) {
-        if ((ka && va == kYes) || (kb && vb == kYes)) {
-          n.push(kYes);
-        } else if (ka && kb) {
-          n.push(
-              static_cast<std::uint8_t>(truth_or(static_cast<Truth>(va), static_cast<Truth>(vb))));
-        } else {
-          return;
-        }
+      const std::uint8_t va = ka ? read(a, n.read0, i) : kUnknown;
+      const std::uint8_t vb = kb ? read(b, n.read1, i) : kUnknown;
+      if (ka && kb) {
+        n.push(and_bytes(va, vb));
+      } else if (va == kNo || vb == kNo) {  // a missing operand reads unknown, never no
+        n.push(kNo);
       } else {
-        // xor / iff: one unknown operand already makes the result unknown.
-        if ((ka && va == kUnknown) || (kb && vb == kUnknown)) {
-          n.push(kUnknown);
-        } else if (!(ka && kb)) {
-          return;
-        } else {
-          const bool same = va == vb;
-          n.push((n.op == TOp::iff) == same ? kYes : kNo);
-        }
+        return;
       }
     }
   }
 
-  // G[lo,hi] (F with neg). r0: next child position to read; s0: last position read whose value
-  // decides (false for G), s1: last position read that was unknown. Pending outputs are
-  // [done, …]; each child value is read once.
-  void advance_always(TNode& n, bool at_end) {
-    const TNode& c = tnodes[n.c0];
-    const std::uint8_t decisive = n.neg ? kYes : kNo;
-    while (n.r0 < c.done) {
-      const std::int64_t r = n.r0;
-      const std::uint8_t v = c.get(r);
-      if (v == decisive) {
-        n.s0 = r;
-        while (n.done <= r - n.lo) n.push(decisive);
-      } else if (v == kUnknown) {
-        n.s1 = r;
+  // XOR over operands that may lag: one known unknown operand already decides unknown.
+  void advance_xor(TNode& n) {
+    const TNode& a = tnodes[n.c0];
+    const TNode& b = tnodes[n.c1];
+    while (n.done <= k) {
+      const std::int64_t i = n.done;
+      const bool ka = i < a.done, kb = i < b.done;
+      const std::uint8_t va = ka ? read(a, n.read0, i) : kNo;
+      const std::uint8_t vb = kb ? read(b, n.read1, i) : kNo;
+      if (ka && kb) {
+        n.push(xor_bytes(va, vb));
+      } else if (va == kUnknown || vb == kUnknown) {  // a missing operand reads no here
+        n.push(kUnknown);
+      } else {
+        return;
       }
-      const std::int64_t close = r - n.hi;  // this step's window is now complete
-      if (close >= 0 && close == n.done) {
-        n.push(n.s0 >= close + n.lo ? decisive
-                                    : (n.s1 >= close + n.lo ? kUnknown : neg_byte(decisive)));
-      }
-      ++n.r0;
     }
-    if (at_end)
+  }
+
+  // G[lo,hi] (F through negated reads). Each child verdict is read once, in order; s0 / s1: the
+  // last positions read whose verdict was false / unknown. A false verdict at r decides every
+  // pending step up to r - lo at once; otherwise step r - hi is decided when r completes its
+  // window.
+  template <bool kAtEnd>
+  void advance_always(TNode& n) {
+    const TNode& c = tnodes[n.c0];
+    for (std::int64_t r = n.r0; r < c.done; ++r) {
+      const std::uint8_t v = read(c, n.read0, r);
+      if (v == kNo) {
+        n.s0 = r;
+        while (n.done <= r - n.lo) n.push(kNo);
+      }
+      n.s1 = v == kUnknown ? r : n.s1;
+      const std::int64_t close = r - n.hi;  // this step's window is now complete
+      if (close == n.done) {                // (done >= 0, so close >= 0 here)
+        const std::int64_t from = close + n.lo;
+        n.push(n.s0 >= from ? kNo : (n.s1 >= from ? kUnknown : kYes));
+      }
+    }
+    n.r0 = c.done;
+    if (kAtEnd)
       while (n.done <= k) n.push(kUnknown);
   }
 
-  // p U[lo,hi] q (R with neg): for step i, with x = i + lo, first positions ≥ x among the known
-  // operand values of: p false (r0), p not true (r1), q true (s2), q not false (s3). Each
-  // pointer only moves forward, so every operand value is scanned a bounded number of times.
-  void advance_until(TNode& n, bool at_end) {
+  // p U[lo,hi] q (R through negated reads): for step i, with x = i + lo, first positions ≥ x
+  // among the known operand values of: p false (r0), p not true (r1), q true (s2), q not false
+  // (s3). Each pointer only moves forward, so every operand value is scanned a bounded number
+  // of times.
+  template <bool kAtEnd>
+  void advance_until(TNode& n) {
     const TNode& p = tnodes[n.c0];
     const TNode& q = tnodes[n.c1];
-    const bool neg = n.neg;
-    auto pv = [&](std::int64_t j) { return neg ? neg_byte(p.get(j)) : p.get(j); };
-    auto qv = [&](std::int64_t j) { return neg ? neg_byte(q.get(j)) : q.get(j); };
+    auto pv = [&](std::int64_t j) { return read(p, n.read0, j); };
+    auto qv = [&](std::int64_t j) { return read(q, n.read1, j); };
     const std::int64_t P = p.done, Q = q.done;
     while (n.done <= k) {
       const std::int64_t i = n.done;
@@ -576,64 +791,60 @@ struct Monitor::Impl {
         out = kYes;
       } else if (lim < Q && n.s3 > lim) {
         out = kNo;
-      } else if ((n.s3 < Q && n.s3 <= hi && n.r0 >= n.s3 && n.s2 > lim_true) || at_end) {
+      } else if ((n.s3 < Q && n.s3 <= hi && n.r0 >= n.s3 && n.s2 > lim_true) || kAtEnd) {
         out = kUnknown;
       } else {
         return;
       }
-      n.push(neg ? neg_byte(out) : out);
+      n.push(out);
     }
   }
 
-  // H[lo,hi] (O with neg). r0: next child position to read (never beyond i - lo);
-  // s0: last position read that decides (false for H); s1: last unknown.
+  // H[lo,hi] (O through negated reads) over a child that may lag. r0: next child position to
+  // read (never beyond i - lo); s0: last position read that was false; s1: last unknown.
   void advance_historically(TNode& n) {
     const TNode& c = tnodes[n.c0];
-    const std::uint8_t decisive = n.neg ? kYes : kNo;
     while (n.done <= k) {
       const std::int64_t i = n.done;
       const std::int64_t last = i - n.lo;
-      if (last < 0) {  // empty window: H true, O false
-        n.push(neg_byte(decisive));
+      if (last < 0) {  // empty window: H true
+        n.push(kYes);
         continue;
       }
       const std::int64_t first = std::max<std::int64_t>(0, i - n.hi);
       while (n.r0 <= last && n.r0 < c.done) {
-        const std::uint8_t v = c.get(n.r0);
-        if (v == decisive) n.s0 = n.r0;
+        const std::uint8_t v = read(c, n.read0, n.r0);
+        if (v == kNo) n.s0 = n.r0;
         if (v == kUnknown) n.s1 = n.r0;
         ++n.r0;
       }
       if (n.s0 >= first) {
-        n.push(decisive);
+        n.push(kNo);
       } else if (n.r0 > last) {
-        n.push(n.s1 >= first ? kUnknown : neg_byte(decisive));
+        n.push(n.s1 >= first ? kUnknown : kYes);
       } else {
         return;
       }
     }
   }
 
-  // p S[lo,hi] q (T with neg): some j in [i-hi, i-lo] with q(j) and p on (j, i].
-  // r0 reads p up to i, r1 reads q up to i - lo; s0 last p false, s1 last p not true,
-  // s2 last q true, s3 last q not false.
+  // p S[lo,hi] q (T through negated reads) over children that may lag: some j in
+  // [i-hi, i-lo] with q(j) and p on (j, i]. r0 reads p up to i, r1 reads q up to i - lo;
+  // s0 last p false, s1 last p not true, s2 last q true, s3 last q not false.
   void advance_since(TNode& n) {
     const TNode& p = tnodes[n.c0];
     const TNode& q = tnodes[n.c1];
-    const bool neg = n.neg;
     while (n.done <= k) {
       const std::int64_t i = n.done;
       const std::int64_t last = i - n.lo;
       while (n.r0 <= i && n.r0 < p.done) {
-        std::uint8_t v = p.get(n.r0);
-        if (neg) v = neg_byte(v);
+        const std::uint8_t v = read(p, n.read0, n.r0);
         if (v == kNo) n.s0 = n.r0;
         if (v != kYes) n.s1 = n.r0;
         ++n.r0;
       }
       while (n.r1 <= last && n.r1 < q.done) {
-        std::uint8_t v = q.get(n.r1);
-        if (neg) v = neg_byte(v);
+        const std::uint8_t v = read(q, n.read1, n.r1);
         if (v == kYes) n.s2 = n.r1;
         if (v != kNo) n.s3 = n.r1;
         ++n.r1;
@@ -655,19 +866,19 @@ struct Monitor::Impl {
       } else {
         return;
       }
-      n.push(neg ? neg_byte(out) : out);
+      n.push(out);
     }
   }
 
-  void run_step(bool at_end) {
-    for (TNode& n : tnodes) {
-      if (at_end && n.op == TOp::atom) continue;
-      advance(n, at_end);
-    }
+  template <bool kAtEnd>
+  void run_step() {
+    advance_all<kAtEnd>();
     for (std::size_t f = 0; f < formula_top.size(); ++f) {
       const TNode& t = tnodes[formula_top[f]];
+      const std::uint32_t how = formula_read[f];
       for (std::int64_t s = formula_reported[f]; s < t.done; ++s)
-        verdicts.push_back({static_cast<std::uint32_t>(f), s, static_cast<Truth>(t.get(s))});
+        verdicts.push_back(
+            {static_cast<std::uint32_t>(f), s, static_cast<Truth>(through(how, t.get(s)))});
       formula_reported[f] = t.done;
     }
   }
@@ -699,6 +910,7 @@ struct Monitor::Impl {
       }
     }
     for (const FormulaVerdict& v : verdicts) {
+      if (!formulas_bound) break;
       for (const std::uint32_t si : formula_slots[v.formula]) {  // the tests bound to it
         Slot& slot = slots[si];
         const bool enabled = slot.enable_pending.front() != 0;
@@ -798,7 +1010,11 @@ core::Result<Monitor> Monitor::create(const Spec& spec, const fml::CompiledModel
       m.action_vnode.push_back(m.add_v(p));
     }
   }
-  for (const auto& f : spec.formulas) m.formula_top.push_back(m.compile_t(f.expr));
+  for (const auto& f : spec.formulas) {
+    const TRef top = m.compile_t(f.expr);
+    m.formula_top.push_back(top.node);
+    m.formula_read.push_back(Impl::reading(top));
+  }
   m.formula_reported.assign(spec.formulas.size(), 0);
   // Tests: with a model every model test, in model order; else the bound tests.
   auto slot_for = [&](const Binding& b) {
@@ -843,9 +1059,17 @@ core::Result<Monitor> Monitor::create(const Spec& spec, const fml::CompiledModel
   for (const auto& s : m.slots) m.test_ids.push_back(s.id);
   m.formula_slots.assign(spec.formulas.size(), {});
   for (std::size_t i = 0; i < m.slots.size(); ++i)
-    if (m.slots[i].bound && m.slots[i].kind == SourceKind::formula)
+    if (m.slots[i].bound && m.slots[i].kind == SourceKind::formula) {
       m.formula_slots[m.slots[i].source].push_back(static_cast<std::uint32_t>(i));
+      m.formulas_bound = true;
+    }
   m.vals.assign(m.vnodes.size(), Sample{});
+  m.input_vnode.assign(spec.inputs.size(), kNoVnode);
+  for (const auto& [input, vnode] : m.signal_vnode) m.input_vnode[input] = vnode;
+  for (std::uint32_t i = 0; i < m.vnodes.size(); ++i)
+    if (!(m.vnodes[i].op == VOp::signal && m.input_vnode[m.vnodes[i].a] == i))
+      m.computed_vnodes.push_back(i);
+  m.order_nodes();
   m.size_buffers();
   return Monitor(std::move(impl));
 }
@@ -862,7 +1086,7 @@ void Monitor::step(std::span<const Sample> inputs) {
   m.recycle_records();
   m.update_inputs(inputs);
   m.eval_values();
-  m.run_step(false);
+  m.run_step<false>();
   ++m.k;
   m.update_tests(false);
 }
@@ -875,7 +1099,7 @@ void Monitor::finish() {
   m.finished = true;
   if (m.k > 0) {
     --m.k;  // advance as of the last step, deciding what is open
-    m.run_step(true);
+    m.run_step<true>();
     ++m.k;
   }
   m.update_tests(true);
@@ -906,14 +1130,13 @@ std::size_t Monitor::formula_memory_bytes(std::size_t formula) const {
     if (seen[i]) continue;
     seen[i] = true;
     const TNode& n = m.tnodes[i];
-    bytes += sizeof(TNode) + n.buf.capacity();
+    bytes += sizeof(TNode) + static_cast<std::size_t>(n.mask + 1);
     if (n.op == TOp::atom) {
       bytes += sizeof(VNode);
       continue;
     }
     stack.push_back(n.c0);
-    if (n.op != TOp::not_op && n.op != TOp::always && n.op != TOp::historically)
-      stack.push_back(n.c1);
+    if (has_two_children(n.op)) stack.push_back(n.c1);
   }
   return bytes;
 }

@@ -272,6 +272,81 @@ RC_GTEST_PROP(MonitorSemantics, MatchesTheNaiveReferenceOnRandomFormulasAndTrace
   }
 }
 
+// Shapes for the engine's fast paths (monitor.cpp): formulas whose windows are short next to the
+// trace, so that every verdict ring wraps around many times (the rings are sized from the
+// readers' look-back, not from the trace); and past-time formulas, whose nodes all take the
+// synchronous O(1) kernels (last-time counters), with negations folded into the reads.
+std::string gen_short_interval() {
+  const int a = *rc::gen::inRange(0, 3);
+  const int len = *rc::gen::inRange(0, 4);
+  return *rc::gen::inRange(0, 3) == 0 ? fmt::format("[{}]", a + len)
+                                      : fmt::format("[{},{}]", a, a + len);
+}
+
+std::string gen_fast_path_formula(int depth, bool past_only) {
+  const int pick = *rc::gen::inRange(0, depth <= 0 ? 2 : 12);
+  static const char* kLeaves[] = {"p", "q", "r", "true", "false"};
+  static const char* kUnary[] = {"!", "H", "O", "G", "F"};
+  static const char* kBinary[] = {"&&", "||", "->", "<->", "xor", "S", "T", "U", "R"};
+  if (pick < 2) {
+    const int leaf = *rc::gen::weightedElement<int>({{6, 0}, {6, 1}, {6, 2}, {1, 3}, {1, 4}});
+    return kLeaves[leaf];
+  }
+  if (pick < 6) {
+    std::string op = kUnary[*rc::gen::inRange(0, past_only ? 3 : 5)];
+    if (op != "!") op += gen_short_interval();
+    return op + " (" + gen_fast_path_formula(depth - 1, past_only) + ")";
+  }
+  std::string op = kBinary[*rc::gen::inRange(0, past_only ? 7 : 9)];
+  if (op.size() == 1) op += gen_short_interval();
+  return "(" + gen_fast_path_formula(depth - 1, past_only) + ") " + op + " (" +
+         gen_fast_path_formula(*rc::gen::inRange(0, depth), past_only) + ")";
+}
+
+std::vector<Row> gen_long_trace(int inputs) {
+  const int n = *rc::gen::inRange(30, 80);
+  // runs of equal values, as in a recorded trace, with now and then a missing sample
+  const int flip_one_in = *rc::gen::inRange(1, 4);
+  std::vector<Row> trace;
+  Row row(static_cast<std::size_t>(inputs), Sample{0, Status::ok});
+  for (int i = 0; i < n; ++i) {
+    for (auto& c : row) {
+      if (*rc::gen::inRange(0, flip_one_in) != 0) continue;
+      const int v = *rc::gen::weightedElement<int>({{5, 0}, {5, 1}, {1, 2}});
+      c = v == 2 ? Sample{0, Status::stale} : Sample{static_cast<double>(v), Status::ok};
+    }
+    trace.push_back(row);
+  }
+  return trace;
+}
+
+void check_against_reference(const std::string& formula, const std::vector<Row>& trace) {
+  const Spec spec = parse_ok("INPUT\n  p, q, r: bool;\nFTSPEC\n  f: " + formula + ";\n");
+  RC_ASSERT(spec.formulas.size() == 1u);
+  const auto engine = run_engine(spec, trace);
+  const auto reference = run_reference(spec.formulas[0], trace);
+  if (engine[0] != reference) {
+    std::string rows;
+    for (const auto& row : trace) {
+      for (const auto& c : row) rows += c.status != Status::ok ? "-" : (c.value != 0 ? "1" : "0");
+      rows += " ";
+    }
+    RC_FAIL(fmt::format("formula {}\ntrace (pqr per step) {}", formula, rows));
+  }
+}
+
+// Each case tries a formula on several traces: a ring too short shows only when an old verdict
+// is read after it was overwritten, which one trace may not provoke.
+RC_GTEST_PROP(MonitorSemantics, MatchesTheReferenceOnTracesLongerThanEveryRing, ()) {
+  const std::string formula = gen_fast_path_formula(*rc::gen::inRange(1, 5), false);
+  for (int t = 0; t < 3; ++t) check_against_reference(formula, gen_long_trace(3));
+}
+
+RC_GTEST_PROP(MonitorSemantics, PastTimeFormulasMatchTheReferenceOnLongTraces, ()) {
+  const std::string formula = gen_fast_path_formula(*rc::gen::inRange(1, 6), true);
+  for (int t = 0; t < 2; ++t) check_against_reference(formula, gen_long_trace(3));
+}
+
 // Every operator alone, including [0,0] and windows past the end of a short trace.
 TEST(MonitorSemantics, EveryOperatorAloneMatchesTheReferenceExhaustivelyOnShortTraces) {
   const char* formulas[] = {"G[0,0] p",   "G[1,3] p",   "G[2] p",     "F[0,0] p",   "F[1,3] p",
@@ -299,6 +374,42 @@ TEST(MonitorSemantics, EveryOperatorAloneMatchesTheReferenceExhaustivelyOnShortT
       const auto engine = run_engine(spec, trace);
       const auto reference = run_reference(spec.formulas[0], trace);
       ASSERT_EQ(engine[0], reference) << f << " trace code " << code;
+    }
+  }
+}
+
+// Every windowed operator alone on traces ten times longer than its window, so that each
+// verdict ring wraps: a ring sized one verdict short reads an overwritten verdict here.
+TEST(MonitorSemantics, EveryOperatorAloneMatchesTheReferenceWhenItsRingsWrap) {
+  const char* formulas[] = {"G[1,3] p",
+                            "F[0,2] p",
+                            "H[2,4] p",
+                            "O[1,3] p",
+                            "p U[0,3] q",
+                            "p U[2,4] q",
+                            "p R[1,3] q",
+                            "p S[0,3] q",
+                            "p S[2,4] q",
+                            "p T[1,3] q",
+                            "F[0,2] (p U[1,2] q)",
+                            "G[0,2] p && F[1,3] q"};
+  std::uint32_t state = 12345u;  // a fixed LCG: the same traces every run
+  auto next = [&] { return (state = state * 1103515245u + 12345u) >> 16; };
+  for (const char* f : formulas) {
+    const Spec spec = parse_ok(fmt::format("INPUT p, q: bool;\nFTSPEC {};\n", f));
+    for (int t = 0; t < 40; ++t) {
+      std::vector<Row> trace;
+      for (int i = 0; i < 40; ++i) {
+        Row row;
+        for (int j = 0; j < 2; ++j) {
+          const std::uint32_t v = next() % 7;  // mostly known, now and then missing
+          row.push_back(v == 6 ? Sample{0, Status::stale}
+                               : Sample{static_cast<double>(v & 1u), Status::ok});
+        }
+        trace.push_back(row);
+      }
+      ASSERT_EQ(run_engine(spec, trace)[0], run_reference(spec.formulas[0], trace))
+          << f << " trace " << t;
     }
   }
 }
