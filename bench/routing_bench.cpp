@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -96,6 +97,31 @@ void BM_RouterQuery(benchmark::State& state) {
   state.counters["searches"] = static_cast<double>(result.searches);
 }
 
+// The same query, each time on a router that has answered nothing yet: a Router keeps what it
+// learns about vertex-to-vertex segments across queries, so BM_RouterQuery (one router, the
+// query repeated) is the steady state of a planner that keeps its router from one decision to
+// the next, and this is the first query after the keep-outs change. The build is not timed.
+void BM_RouterQueryCold(benchmark::State& state) {
+  const BenchScene& s = scene(static_cast<int>(state.range(0)));
+  const std::size_t alternatives = static_cast<std::size_t>(state.range(1));
+  RouteResult result;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto built = Router::build(s.scene, RouterOptions{.margin_m = kMarginM});
+    if (!built) std::abort();
+    std::optional<Router> router(std::move(*built));
+    state.ResumeTiming();
+    result = router->route(s.start, s.goal, alternatives);
+    benchmark::DoNotOptimize(result);
+    state.PauseTiming();
+    router.reset();  // destroyed outside the timing
+    state.ResumeTiming();
+  }
+  state.counters["length_m"] = result.routes.empty() ? -1 : result.routes[0].length_m;
+  state.counters["routes"] = static_cast<double>(result.routes.size());
+  state.counters["searches"] = static_cast<double>(result.searches);
+}
+
 // RRT* on the same grown polygons (validity = not strictly inside any), with a time budget.
 void BM_OmplRrtStar(benchmark::State& state) {
   namespace ob = ompl::base;
@@ -163,6 +189,11 @@ BENCHMARK(BM_RouterQuery)
     ->Args({1000, 0})
     ->Args({10, 2})
     ->Args({100, 2})
+    ->Args({1000, 2})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RouterQueryCold)
+    ->Args({100, 0})
+    ->Args({1000, 0})
     ->Args({1000, 2})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OmplRrtStar)
