@@ -108,7 +108,7 @@ void BM_Full(benchmark::State& state) {
   for (auto _ : state) {
     d.run(0, p.results);
     benchmark::DoNotOptimize(d.labels().bad.words());
-    benchmark::DoNotOptimize(d.groups().data());
+    benchmark::DoNotOptimize(d.groups().members().data());
   }
   state.counters["groups"] = static_cast<double>(d.groups().size());
   state.counters["suspects"] = static_cast<double>(d.labels().suspect.count());

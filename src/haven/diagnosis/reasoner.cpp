@@ -4,10 +4,19 @@
 #include <bit>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <numeric>
+#include <type_traits>
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
+#endif
+// A second build of the small-model kernel for AVX2 + BMI + POPCNT, chosen at run time.
+#if defined(__x86_64__) && defined(__GNUC__)
+#define HAVEN_DIAGNOSIS_X86_DISPATCH 1
+#include <immintrin.h>
+#else
+#define HAVEN_DIAGNOSIS_X86_DISPATCH 0
 #endif
 
 #include <fmt/format.h>
@@ -293,12 +302,76 @@ std::size_t small_model_labels(const Bitset::Word* table, const Bitset::Word* ro
   return failed_count;
 }
 
+// Signature slots of the small-model group kernel: ≤ 128 groups in 512 slots keeps linear
+// probing near one probe (at 256 slots the collisions were a visible part of the hard case).
+constexpr std::size_t kSignatureSlots = 512;
+
 // The ambiguity group of a suspect from its signature (small-model kernel): a Fibonacci
-// (multiplicative) hash of the two words folded into one, top 8 bits → one of 256 slots
-// (≤ 128 groups, so the table is at most half full and linear probing stays short). Equal
-// signatures are confirmed by comparing both words, so collisions cost time, never results.
+// (multiplicative) hash of the two words folded into one, top 9 bits → one of 512 slots.
+// Equal signatures are confirmed by comparing both words, so collisions cost time, never
+// results.
 inline std::size_t signature_slot(std::uint64_t s0, std::uint64_t s1) {
-  return static_cast<std::size_t>(((s0 ^ std::rotl(s1, 31)) * 0x9E3779B97F4A7C15ULL) >> 56);
+  return static_cast<std::size_t>(((s0 ^ std::rotl(s1, 31)) * 0x9E3779B97F4A7C15ULL) >> 55);
+}
+
+// A set of ≤ 128 faults in the small-model kernel: one word, or two in one SSE register (GCC
+// vector extension: portable, lowered to word pairs where there is no vector unit).
+using U64x2 = std::uint64_t __attribute__((vector_size(16)));
+template <std::size_t kWords>
+using FaultSet = std::conditional_t<kWords == 1, std::uint64_t, U64x2>;
+
+template <std::size_t kWords>
+[[gnu::always_inline]] inline FaultSet<kWords> load_set(const detail::WordPair& p) {
+  if constexpr (kWords == 1) {
+    return p.word[0];
+  } else {
+    U64x2 v;  // an aligned load (WordPair is 16-byte aligned), so SSE folds it into the op
+    std::memcpy(&v, __builtin_assume_aligned(p.word, 16), sizeof v);
+    return v;
+  }
+}
+template <std::size_t kWords>
+[[gnu::always_inline]] inline FaultSet<kWords> make_set(std::uint64_t w0, std::uint64_t w1) {
+  if constexpr (kWords == 1)
+    return w0;
+  else
+    return U64x2{w0, w1};
+}
+template <std::size_t kK>
+[[gnu::always_inline]] inline std::uint64_t word_of(std::uint64_t s) {
+  return kK == 0 ? s : 0;
+}
+template <std::size_t kK>
+[[gnu::always_inline]] inline std::uint64_t word_of(const U64x2& s) {
+  return s[kK];
+}
+template <std::size_t kWords>
+[[gnu::always_inline]] inline std::uint64_t word_of_runtime(const FaultSet<kWords>& s,
+                                                            std::size_t k) {
+  if constexpr (kWords == 1)
+    return k == 0 ? s : 0;
+  else
+    return s[k];
+}
+template <std::size_t kWords>
+[[gnu::always_inline]] inline void store_set(Bitset& b, const FaultSet<kWords>& s) {
+  b.words()[0] = word_of<0>(s);
+  if constexpr (kWords == 2) b.words()[1] = word_of<1>(s);
+}
+template <std::size_t kWords, class F>
+[[gnu::always_inline]] inline void for_each_bit(const FaultSet<kWords>& s, F&& f) {
+  for (std::size_t w = 0; w < kWords; ++w)
+    for (std::uint64_t bits = word_of_runtime<kWords>(s, w); bits; bits &= bits - 1)
+      f(w * 64 + static_cast<std::size_t>(std::countr_zero(bits)));
+}
+
+// Population count without the popcnt instruction (the portable build has none, and
+// std::popcount would call libgcc): the SWAR sum of bits.
+[[gnu::always_inline]] inline std::size_t popcount_portable(std::uint64_t x) {
+  x = x - ((x >> 1) & 0x5555555555555555ULL);
+  x = (x & 0x3333333333333333ULL) + ((x >> 2) & 0x3333333333333333ULL);
+  x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0FULL;
+  return static_cast<std::size_t>((x * 0x0101010101010101ULL) >> 56);
 }
 
 double entropy_bits(std::span<const double> weights) {
@@ -653,24 +726,38 @@ double group_entropy(std::span<const std::size_t> faults, std::span<const double
   return h;
 }
 
-// A group's entropy and the procedures that split it, once its members are known.
-void finish_group(const fml::CompiledModel& model, std::size_t mode, std::span<const double> priors,
-                  AmbiguityGroup& group) {
-  group.entropy_bits = group_entropy(group.faults, priors);
-  if (model.refinements.empty() || group.faults.size() < 2) {
-    group.procedures.clear();
-  } else {
-    const std::vector<double> weights = group_weights(group.faults, priors);
-    group.procedures = rank_procedures(model, mode, group.faults, weights, group.entropy_bits);
+// The groups' entropies (groups of ≥ 2 members; a single fault's is 0) and, when the model
+// has refinements, their ranked procedures, once the members are known.
+void finish_partition(const fml::CompiledModel& model, std::size_t mode,
+                      std::span<const double> priors, GroupPartition& p) {
+  const bool rank = !model.refinements.empty();
+  if (p.entropy_bits.size() < p.count) p.entropy_bits.resize(p.count);
+  p.procedures.clear();
+  if (rank)
+    p.procedure_offsets.assign(p.count + 1, 0);
+  else
+    p.procedure_offsets.clear();
+  for (std::size_t g = 0; g < p.count; ++g) {
+    const std::span<const std::size_t> faults(p.members.data() + p.offsets[g],
+                                              p.offsets[g + 1] - p.offsets[g]);
+    if (faults.size() >= 2) {
+      p.entropy_bits[g] = group_entropy(faults, priors);
+      if (rank) {
+        const std::vector<double> weights = group_weights(faults, priors);
+        for (RankedProcedure& rp : rank_procedures(model, mode, faults, weights, p.entropy_bits[g]))
+          p.procedures.push_back(std::move(rp));
+      }
+    }
+    if (rank) p.procedure_offsets[g + 1] = static_cast<std::uint32_t>(p.procedures.size());
   }
 }
 
-// The ambiguity groups into groups[0, n) (storage reused; the vector only grows), n returned.
-// A suspect's known row is its row on the failed tests (no passed test covers a suspect), so
-// the signature of a suspect is one bit per failed test.
-std::size_t build_groups(const fml::CompiledModel& model, std::size_t mode, const LabelSets& labels,
-                         std::span<const std::size_t> failed, std::span<const double> priors,
-                         Diagnoser::GroupScratch& s, std::vector<AmbiguityGroup>& groups) {
+// The ambiguity groups into `out` (storage reused; the vectors only grow). A suspect's known
+// row is its row on the failed tests (no passed test covers a suspect), so the signature of a
+// suspect is one bit per failed test.
+void build_groups(const fml::CompiledModel& model, std::size_t mode, const LabelSets& labels,
+                  std::span<const std::size_t> failed, std::span<const double> priors,
+                  Diagnoser::GroupScratch& s, GroupPartition& out) {
   const Bitset& suspect = labels.suspect;
   s.fault_of.clear();
   s.words.clear();
@@ -688,7 +775,13 @@ std::size_t build_groups(const fml::CompiledModel& model, std::size_t mode, cons
     }
   }
   const std::size_t suspects = s.fault_of.size();
-  if (suspects == 0) return 0;
+  if (out.offsets.empty()) out.offsets.resize(1);
+  out.offsets[0] = 0;
+  out.count = 0;
+  if (suspects == 0) {
+    finish_partition(model, mode, priors, out);
+    return;
+  }
   const fml::ModeMatrix& matrix = model.matrices[mode];
   const std::size_t sig_words = std::max<std::size_t>(1, (failed.size() + 63) / 64);
   s.sig.assign(suspects * sig_words, 0);
@@ -737,15 +830,16 @@ std::size_t build_groups(const fml::CompiledModel& model, std::size_t mode, cons
     a = b;
   }
   std::sort(s.runs.begin(), s.runs.end());  // groups ordered by their first fault
-  if (groups.size() < s.runs.size()) groups.resize(s.runs.size());
+  if (out.members.size() < suspects) out.members.resize(suspects);
+  if (out.offsets.size() < s.runs.size() + 1) out.offsets.resize(s.runs.size() + 1);
+  std::size_t at = 0;
   for (std::size_t g = 0; g < s.runs.size(); ++g) {
-    AmbiguityGroup& group = groups[g];
-    group.faults.clear();
     for (std::uint32_t i = s.runs[g][1]; i < s.runs[g][2]; ++i)
-      group.faults.push_back(s.fault_of[s.order[i]]);
-    finish_group(model, mode, priors, group);
+      out.members[at++] = s.fault_of[s.order[i]];
+    out.offsets[g + 1] = static_cast<std::uint32_t>(at);
   }
-  return s.runs.size();
+  out.count = s.runs.size();
+  finish_partition(model, mode, priors, out);
 }
 
 Diagnosis assemble(const fml::CompiledModel& model, std::size_t mode,
@@ -868,24 +962,20 @@ std::vector<AmbiguityGroup> ambiguity_groups(const fml::CompiledModel& model, st
   for (std::size_t t = 0; t < effective.size(); ++t)
     if (effective[t] == TestResult::fail) failed.push_back(t);
   Diagnoser::GroupScratch scratch;
-  std::vector<AmbiguityGroup> groups;
-  const std::size_t n =
-      build_groups(model, mode, labels, failed, fault_priors(model), scratch, groups);
-  groups.resize(n);
-  return groups;
+  GroupPartition partition;
+  build_groups(model, mode, labels, failed, fault_priors(model), scratch, partition);
+  return GroupsView(partition).to_values();
 }
 
-Diagnoser::Diagnoser(const fml::CompiledModel& model, Kernel kernel)
-    : model_(&model), priors_(fault_priors(model)) {
-  const std::size_t faults = model.faults.size();
-  small_labels_ = kernel == Kernel::automatic && faults > 0 && faults <= 2 * Bitset::kWordBits;
-  small_groups_ = small_labels_ && model.tests.size() <= 2 * Bitset::kWordBits;
-  if (small_groups_) {  // at most one group per fault: sized once, never grown by run()
-    groups_.resize(faults);
-    group_sig_.resize(faults);
-    group_slot_.resize(faults);
-    multi_.resize(faults);
-  }
+AmbiguityGroup GroupsView::Group::to_value() const {
+  return {{faults.begin(), faults.end()}, entropy_bits, {procedures.begin(), procedures.end()}};
+}
+
+std::vector<AmbiguityGroup> GroupsView::to_values() const {
+  std::vector<AmbiguityGroup> out;
+  out.reserve(size());
+  for (std::size_t g = 0; g < size(); ++g) out.push_back((*this)[g].to_value());
+  return out;
 }
 
 void Diagnoser::load_mode(std::size_t mode) {
@@ -905,6 +995,27 @@ void Diagnoser::load_mode(std::size_t mode) {
     for (Bitset* b :
          {&labels_.good, &labels_.bad, &labels_.suspect, &labels_.unknown, &labels_.single_fault})
       reset_to(*b, faults);
+  }
+  if (small_groups_) {
+    // Rows as pairs; the union table padded to 32 chunks (128 tests; the padding rows are
+    // empty), so that the kernel does a fixed 16 lookups per 64 tests.
+    row_pairs_.assign(tests, {});
+    for (std::size_t t = 0; t < tests; ++t)
+      for (std::size_t w = 0; w < words; ++w) row_pairs_[t].word[w] = rows_[t * words + w];
+    pass_pairs_.assign(32 * 16, {});
+    for (std::size_t c = 0; c < 32; ++c)
+      for (std::size_t m = 1; m < 16; ++m) {
+        const detail::WordPair& rest = pass_pairs_[c * 16 + (m & (m - 1))];
+        const std::size_t t = 4 * c + static_cast<std::size_t>(std::countr_zero(m));
+        for (std::size_t w = 0; w < 2; ++w)
+          pass_pairs_[c * 16 + m].word[w] = rest.word[w] | (t < tests ? row_pairs_[t].word[w] : 0);
+      }
+    column_pairs_.assign(faults, {});
+    for (std::size_t t = 0; t < tests; ++t)
+      matrix.cover[t].for_each([&](std::size_t f) {
+        column_pairs_[f].word[t / Bitset::kWordBits] |= std::uint64_t{1} << (t % Bitset::kWordBits);
+      });
+  } else if (small_labels_) {
     // Entry m of chunk c = entry (m without its lowest bit) ∪ the row of that bit's test.
     const std::size_t chunks = (tests + 3) / 4;
     pass_table_.assign(chunks * 16 * words, 0);
@@ -917,79 +1028,422 @@ void Diagnoser::load_mode(std::size_t mode) {
           entry[w] = rest[w] | (t < tests ? rows_[t * words + w] : 0);
       }
   }
-  if (small_groups_) {
-    columns_.assign(2 * faults, 0);
-    for (std::size_t t = 0; t < tests; ++t)
-      matrix.cover[t].for_each([&](std::size_t f) {
-        columns_[2 * f + t / Bitset::kWordBits] |= std::uint64_t{1} << (t % Bitset::kWordBits);
-      });
+}
+
+namespace {
+
+// Bit i of the PASS / FAIL masks: test i (word 0: tests 0–63, word 1: 64–127).
+struct ResultMasks {
+  std::uint64_t pass0 = 0, pass1 = 0, fail0 = 0, fail1 = 0;
+  [[gnu::always_inline]] void put(std::size_t at, std::uint64_t pass, std::uint64_t fail) {
+    if (at < 64) {
+      pass0 |= pass << at;
+      fail0 |= fail << at;
+    } else {
+      pass1 |= pass << (at - 64);
+      fail1 |= fail << (at - 64);
+    }
   }
+};
+
+// The masks of n ≤ 128 results, 16 per SSE2 compare (the tail by one overlapping load of the
+// last 16), scalar where there is no SSE2 or fewer than 16 results.
+[[gnu::always_inline]] inline ResultMasks result_masks_128(const TestResult* results,
+                                                           std::size_t n) {
+  ResultMasks m;
+  std::size_t i = 0;
+#if defined(__SSE2__)
+  const __m128i pass_v = _mm_set1_epi8(static_cast<char>(TestResult::pass));
+  const __m128i fail_v = _mm_set1_epi8(static_cast<char>(TestResult::fail));
+  auto masks16 = [&](std::size_t from, std::size_t skip) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(results + from));
+    const auto p = static_cast<std::uint16_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, pass_v)));
+    const auto f = static_cast<std::uint16_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(v, fail_v)));
+    m.put(from + skip, std::uint64_t{p} >> skip, std::uint64_t{f} >> skip);
+  };
+  for (; i + 16 <= n; i += 16) masks16(i, 0);
+  if (i < n && n >= 16) {  // the last 16 results, of which the first 16 − (n − i) are done
+    masks16(n - 16, 16 - (n - i));
+    i = n;
+  }
+#endif
+  for (; i < n; ++i)
+    m.put(i, std::uint64_t{results[i] == TestResult::pass},
+          std::uint64_t{results[i] == TestResult::fail});
+  return m;
+}
+
+#if HAVEN_DIAGNOSIS_X86_DISPATCH
+// The same with AVX2: 32 results per compare. (No lambda: a lambda does not inherit the
+// target attribute.)
+[[gnu::target("avx2"), gnu::always_inline]] inline void masks32(const TestResult* results,
+                                                                std::size_t from, std::size_t skip,
+                                                                ResultMasks& m) {
+  const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(results + from));
+  const auto p = static_cast<std::uint32_t>(_mm256_movemask_epi8(
+      _mm256_cmpeq_epi8(v, _mm256_set1_epi8(static_cast<char>(TestResult::pass)))));
+  const auto f = static_cast<std::uint32_t>(_mm256_movemask_epi8(
+      _mm256_cmpeq_epi8(v, _mm256_set1_epi8(static_cast<char>(TestResult::fail)))));
+  m.put(from + skip, std::uint64_t{p} >> skip, std::uint64_t{f} >> skip);
+}
+
+[[gnu::target("avx2"), gnu::always_inline]] inline ResultMasks result_masks_128_avx2(
+    const TestResult* results, std::size_t n) {
+  if (n < 32) return result_masks_128(results, n);
+  ResultMasks m;
+  std::size_t i = 0;
+  for (; i + 32 <= n; i += 32) masks32(results, i, 0, m);
+  if (i < n) masks32(results, n - 32, 32 - (n - i), m);  // the last 32; the first are done
+  return m;
+}
+#endif
+
+// Population count: the popcnt instruction in the dispatched build; else the SWAR sum of bits
+// (the portable build has no popcnt, and std::popcount would call libgcc).
+template <bool kPopcnt>
+[[gnu::always_inline]] inline std::size_t popcount(std::uint64_t x) {
+  if constexpr (kPopcnt) {
+    return static_cast<std::size_t>(__builtin_popcountll(x));
+  } else {
+    x = x - ((x >> 1) & 0x5555555555555555ULL);
+    x = (x & 0x3333333333333333ULL) + ((x >> 2) & 0x3333333333333333ULL);
+    x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0FULL;
+    return static_cast<std::size_t>((x * 0x0101010101010101ULL) >> 56);
+  }
+}
+
+}  // namespace
+
+// The small-model kernel (≤ 128 faults and ≤ 128 tests), written once and compiled twice: the
+// portable build (x86-64 baseline: SSE2), and, on x86-64 with GCC-style attributes, a build for
+// AVX2 + BMI1/2 + POPCNT selected at run time (Diagnoser's constructor asks the CPU). The
+// shared parts are always_inline, so each build compiles them with its own instruction set.
+namespace detail {
+struct SmallKernel {
+  template <std::size_t kWords, bool kPopcnt>
+  [[gnu::always_inline]] static inline void labels(Diagnoser& d, const ResultMasks& masks,
+                                                   std::size_t n);
+  template <bool kPopcnt>
+  [[gnu::always_inline]] static inline void groups(Diagnoser& d, std::size_t mode);
+
+  // The groups in a function of their own (not inlined into the labels): the one large
+  // function spilled the group loop's pointers and flags to the stack.
+  [[gnu::noinline]] static void groups_portable(Diagnoser& d, std::size_t mode) {
+    groups<false>(d, mode);
+  }
+  // No suspect, no group (most runs): no call.
+  [[gnu::always_inline]] static bool no_groups(Diagnoser& d, std::size_t mode) {
+    const Bitset& suspect = d.labels_.suspect;
+    Bitset::Word any = 0;
+    for (std::size_t w = 0; w < suspect.word_count(); ++w) any |= suspect.words()[w];
+    if (any != 0 || !d.model_->refinements.empty()) return false;
+    d.groups_.offsets[0] = 0;
+    d.groups_.count = 0;
+    (void)mode;
+    return true;
+  }
+  template <std::size_t kWords>
+  static void run_portable(Diagnoser& d, std::size_t mode, std::span<const TestResult> effective) {
+    labels<kWords, false>(d, result_masks_128(effective.data(), effective.size()),
+                          effective.size());
+    if (!no_groups(d, mode)) groups_portable(d, mode);
+  }
+#if HAVEN_DIAGNOSIS_X86_DISPATCH
+  template <std::size_t kWords>
+  [[gnu::target("avx2,bmi,bmi2,popcnt")]] static void run_avx2(
+      Diagnoser& d, std::size_t mode, std::span<const TestResult> effective) {
+    labels<kWords, true>(d, result_masks_128_avx2(effective.data(), effective.size()),
+                         effective.size());
+    if (!no_groups(d, mode)) groups_avx2(d, mode);
+  }
+  [[gnu::target("avx2,bmi,bmi2,popcnt"), gnu::noinline]] static void groups_avx2(Diagnoser& d,
+                                                                                 std::size_t mode) {
+    groups<true>(d, mode);
+  }
+#endif
+};
+
+// Labels, SF, inconsistent tests and the failed tests of a model with ≤ 128 faults (kWords ∈
+// {1, 2} words per row) and ≤ 128 tests (every test mask two words), every set in locals.
+//   1. PASS / FAIL masks (SSE2 or AVX2: 16 or 32 results per compare, the tail by one
+//      overlapping load);
+//   2. GOOD = OR of 16 table entries per 64 tests (two accumulators: the ORs are independent);
+//   3. whichever is shorter, the failed tests or the faults not GOOD (NG):
+//      test-major: per failed test C_t = cover ∩ NG; |C_t| ≤ 1 (rare) → BAD or inconsistent;
+//        ∪ C_t = (∪ covers) ∩ NG and SF = (∩ covers) ∩ NG need no per-test AND-NOT;
+//      fault-major: per NG fault its column on the failed tests m_f; two test masks count how
+//        many NG faults each failed test sees (once, at least twice); then f ∈ ∪ C_t iff
+//        m_f ≠ 0, f ∈ BAD iff m_f meets "exactly once", f ∈ SF iff m_f = FAIL; a failed test
+//        seen by no NG fault is inconsistent.
+//      On the benchmark's 10 %/10 % input NG holds ~2 faults against ~10 failed tests.
+template <std::size_t kWords, bool kPopcnt>
+inline void SmallKernel::labels(Diagnoser& d, const ResultMasks& masks, std::size_t n) {
+  static_assert(kWords == 1 || kWords == 2);
+  const std::uint64_t pass0 = masks.pass0, pass1 = masks.pass1, fail0 = masks.fail0,
+                      fail1 = masks.fail1;
+  using Set = FaultSet<kWords>;
+  const detail::WordPair* table = d.pass_pairs_.data();
+  Set good_a{}, good_b{};
+  auto lookups = [&](std::uint64_t pass, const detail::WordPair* chunk) {
+#pragma GCC unroll 8
+    for (std::size_t j = 0; j < 16; j += 2) {
+      good_a |= load_set<kWords>(chunk[16 * j + ((pass >> (4 * j)) & 15)]);
+      good_b |= load_set<kWords>(chunk[16 * (j + 1) + ((pass >> (4 * j + 4)) & 15)]);
+    }
+  };
+  lookups(pass0, table);
+  if (n > 64) lookups(pass1, table + 16 * 16);
+  const Set good = good_a | good_b;
+  const std::size_t faults = d.labels_.good.size();
+  const std::size_t tail = faults % Bitset::kWordBits;
+  const std::uint64_t last_mask = tail != 0 ? (std::uint64_t{1} << tail) - 1 : ~std::uint64_t{0};
+  const Set valid = make_set<kWords>(kWords == 1 ? last_mask : ~std::uint64_t{0}, last_mask);
+  const Set not_good = ~good & valid;
+
+  std::size_t* const failed = d.failed_.data();
+  std::size_t failed_count = 0;
+  for (std::uint64_t m = fail0; m; m &= m - 1)
+    failed[failed_count++] = static_cast<std::size_t>(std::countr_zero(m));
+  for (std::uint64_t m = fail1; m; m &= m - 1)
+    failed[failed_count++] = 64 + static_cast<std::size_t>(std::countr_zero(m));
+  d.failed_count_ = failed_count;
+  d.fail_words_[0] = fail0;
+  d.fail_words_[1] = fail1;
+
+  Set bad{}, conflict_union{}, sf{};
+  std::uint64_t inconsistent0 = 0, inconsistent1 = 0;
+  if (failed_count != 0) {
+    const std::size_t not_good_count = popcount<kPopcnt>(word_of<0>(not_good)) +
+                                       (kWords == 2 ? popcount<kPopcnt>(word_of<1>(not_good)) : 0);
+    if (not_good_count >= failed_count) {
+      Set cover_union{}, cover_meet = ~Set{};
+      const detail::WordPair* rows = d.row_pairs_.data();
+      for (std::size_t k = 0; k < failed_count; ++k) {
+        const std::size_t t = failed[k];
+        const Set cover = load_set<kWords>(rows[t]);
+        cover_union |= cover;
+        cover_meet &= cover;
+        const Set c = cover & not_good;  // C_t
+        const std::uint64_t c0 = word_of<0>(c), c1 = word_of<1>(c), x = c0 | c1;
+        if (((x & (x - 1)) | (c0 & c1)) == 0) [[unlikely]] {  // |C_t| ≤ 1
+          if (x == 0)
+            (t < 64 ? inconsistent0 : inconsistent1) |= std::uint64_t{1} << (t % 64);
+          else
+            bad |= c;
+        }
+      }
+      conflict_union = cover_union & not_good;
+      sf = cover_meet & not_good;
+    } else {
+      const detail::WordPair* columns = d.column_pairs_.data();
+      std::uint64_t once0 = 0, once1 = 0, twice0 = 0, twice1 = 0;
+      for_each_bit<kWords>(not_good, [&](std::size_t f) {
+        const std::uint64_t m0 = columns[f].word[0] & fail0, m1 = columns[f].word[1] & fail1;
+        twice0 |= once0 & m0;
+        twice1 |= once1 & m1;
+        once0 |= m0;
+        once1 |= m1;
+      });
+      const std::uint64_t one0 = once0 & ~twice0, one1 = once1 & ~twice1;
+      std::uint64_t union_w[2] = {0, 0}, bad_w[2] = {0, 0}, sf_w[2] = {0, 0};
+      for (std::size_t w = 0; w < kWords; ++w)
+        for (std::uint64_t bits = word_of_runtime<kWords>(not_good, w); bits; bits &= bits - 1) {
+          const std::uint64_t bit = bits & (~bits + 1);
+          const std::size_t f = w * 64 + static_cast<std::size_t>(std::countr_zero(bits));
+          const std::uint64_t col0 = columns[f].word[0], col1 = columns[f].word[1];
+          const std::uint64_t m0 = col0 & fail0, m1 = col1 & fail1;
+          if (m0 | m1) union_w[w] |= bit;
+          if ((m0 & one0) | (m1 & one1)) bad_w[w] |= bit;
+          if (((fail0 & ~col0) | (fail1 & ~col1)) == 0) sf_w[w] |= bit;
+        }
+      conflict_union = make_set<kWords>(union_w[0], union_w[1]);
+      bad = make_set<kWords>(bad_w[0], bad_w[1]);
+      sf = make_set<kWords>(sf_w[0], sf_w[1]);
+      inconsistent0 = fail0 & ~once0;
+      inconsistent1 = fail1 & ~once1;
+    }
+  }
+  store_set<kWords>(d.labels_.good, good);
+  store_set<kWords>(d.labels_.bad, bad);
+  store_set<kWords>(d.labels_.suspect, conflict_union & ~bad);
+  store_set<kWords>(d.labels_.single_fault, sf);
+  // BAD ⊆ ∪ C_t, so UNKNOWN = ¬(GOOD ∪ ∪ C_t); bits past the size stay zero.
+  store_set<kWords>(d.labels_.unknown, ~(good | conflict_union) & valid);
+  // Written in place from the mask (capacity reserved; no copy, which was a memmove call).
+  std::vector<std::size_t>& inconsistent = d.labels_.inconsistent_tests;
+  const std::size_t inconsistent_count =
+      popcount<kPopcnt>(inconsistent0) + popcount<kPopcnt>(inconsistent1);
+  if (inconsistent.size() != inconsistent_count) inconsistent.resize(inconsistent_count);
+  std::size_t at = 0;
+  for (std::uint64_t m = inconsistent0; m; m &= m - 1)
+    inconsistent[at++] = static_cast<std::size_t>(std::countr_zero(m));
+  for (std::uint64_t m = inconsistent1; m; m &= m - 1)
+    inconsistent[at++] = 64 + static_cast<std::size_t>(std::countr_zero(m));
 }
 
 // Suspects in ascending order, each into the group of its signature (its column on the failed
 // tests: a suspect is covered by no passed test, so that is its row on the known tests): the
-// first suspect of a signature opens the group, so groups come out ordered by their first fault
-// and members ascending, as build_groups sorts them.
-void Diagnoser::run_small_groups(std::size_t mode) {
-  const Bitset& suspect = labels_.suspect;
-  // Base pointers in locals: the stores into the group vectors could alias the members, so
-  // the compiler would otherwise reload every vector's data pointer for each suspect.
-  std::uint8_t* const slots = slots_.data();
-  std::uint8_t* const group_slot = group_slot_.data();
-  std::array<std::uint64_t, 2>* const group_sig = group_sig_.data();
-  AmbiguityGroup* const groups = groups_.data();
-  std::uint32_t* const multi = multi_.data();
-  const std::uint64_t* const columns = columns_.data();
-  // Empty the slots the last run used: one by one when there were few (most runs: a 256-byte
-  // fill would cost more than the groups), else all at once.
-  const std::size_t last_count = group_count_;
-  if (last_count > 16)
-    slots_.fill(0);
-  else
-    for (std::size_t g = 0; g < last_count; ++g) slots[group_slot[g]] = 0;
-  std::size_t count = 0, multi_count = 0;
-  const std::uint64_t fail0 = fail_words_[0], fail1 = fail_words_[1];
-  for (std::size_t w = 0; w < suspect.word_count(); ++w) {
-    Bitset::Word bits = suspect.words()[w];
-    while (bits) {
-      const std::size_t f =
-          w * Bitset::kWordBits + static_cast<std::size_t>(std::countr_zero(bits));
-      bits &= bits - 1;
-      const std::uint64_t s0 = columns[2 * f] & fail0, s1 = columns[2 * f + 1] & fail1;
-      for (std::size_t h = signature_slot(s0, s1);; h = (h + 1) % slots_.size()) {
-        const std::size_t slot = slots[h];
-        if (slot == 0) {
-          slots[h] = static_cast<std::uint8_t>(count + 1);
-          group_slot[count] = static_cast<std::uint8_t>(h);
-          group_sig[count] = {s0, s1};
-          AmbiguityGroup& group = groups[count++];
-          group.faults.clear();
-          group.faults.push_back(f);  // capacity kept from earlier runs: no allocation
-          group.entropy_bits = 0;     // what finish_group gives a single fault
-          group.procedures.clear();
-          break;
-        }
-        if (group_sig[slot - 1][0] == s0 && group_sig[slot - 1][1] == s1) {
-          std::vector<std::size_t>& members = groups[slot - 1].faults;
-          members.push_back(f);
-          if (members.size() == 2) multi[multi_count++] = static_cast<std::uint32_t>(slot - 1);
-          break;
-        }
+// first suspect of a signature opens the group, so groups are numbered by their first fault
+// and members come ascending. While every group so far has one member (the AOS hard case:
+// all of them), the members are the suspects in order and nothing else is written; the first
+// suspect that joins a group switches to counting, and the members are then regrouped by a
+// counting sort.
+template <bool kPopcnt>
+inline void SmallKernel::groups(Diagnoser& d, std::size_t mode) {
+  const Bitset& suspect = d.labels_.suspect;
+  GroupPartition& out = d.groups_;
+  out.offsets[0] = 0;
+  bool any = false;
+  for (std::size_t w = 0; w < suspect.word_count(); ++w) any = any || suspect.words()[w] != 0;
+  if (!any) {
+    out.count = 0;
+    if (!d.model_->refinements.empty()) finish_partition(*d.model_, mode, d.priors_, out);
+    return;
+  }
+  if (++d.generation_ == (std::uint32_t{1} << 24)) {  // tags wrapped: empty every slot once
+    std::fill(d.slots_.begin(), d.slots_.end(), 0);
+    d.generation_ = 1;
+  }
+  const std::uint32_t tag = d.generation_ << 8;
+  // Base pointers in locals: the stores could alias the vectors, so the compiler would
+  // otherwise reload every data pointer for each suspect.
+  std::uint32_t* const slots = d.slots_.data();
+  detail::WordPair* const group_sig = d.group_sig_.data();
+  std::uint32_t* const group_of = d.group_of_.data();
+  std::uint32_t* const group_size = d.group_size_.data();
+  std::size_t* const ordered = d.members_scratch_.data();
+  const detail::WordPair* const columns = d.column_pairs_.data();
+  const std::uint64_t fail0 = d.fail_words_[0], fail1 = d.fail_words_[1];
+  // The suspects in ascending order, one at a time.
+  const Bitset::Word* const suspect_words = suspect.words();
+  const std::size_t suspect_word_count = suspect.word_count();
+  std::size_t word = 0;
+  Bitset::Word bits = suspect_words[0];
+  auto next_suspect = [&](std::size_t& f) {
+    while (bits == 0) {
+      if (++word == suspect_word_count) return false;
+      bits = suspect_words[word];
+    }
+    f = word * Bitset::kWordBits + static_cast<std::size_t>(std::countr_zero(bits));
+    bits &= bits - 1;
+    return true;
+  };
+  // The slot of signature (s0, s1): its group, or the empty slot where it goes.
+  auto probe = [&](std::uint64_t s0, std::uint64_t s1, std::size_t& h) -> std::uint32_t* {
+    for (h = signature_slot(s0, s1);; h = (h + 1) & (kSignatureSlots - 1)) {
+      std::uint32_t& slot = slots[h];
+      if ((slot & ~std::uint32_t{0xFF}) != tag) return nullptr;  // empty this run
+      const std::uint32_t g = slot & 0xFF;
+      if (group_sig[g].word[0] == s0 && group_sig[g].word[1] == s1) return &slot;
+    }
+  };
+  std::uint32_t count = 0, rank = 0;
+  bool singletons = true;
+  std::size_t f = 0;
+  // While every group has one member, group r is suspect r: only the slot, the signature and
+  // the suspect are written.
+  while (next_suspect(f)) {
+    const std::uint64_t s0 = columns[f].word[0] & fail0, s1 = columns[f].word[1] & fail1;
+    std::size_t h = 0;
+    if (const std::uint32_t* slot = probe(s0, s1, h); slot == nullptr) [[likely]] {
+      slots[h] = tag | count;
+      group_sig[count++] = {{s0, s1}};
+      ordered[rank++] = f;
+    } else {  // the first suspect to join a group: from here, count members per group
+      singletons = false;
+      for (std::uint32_t r = 0; r < rank; ++r) {
+        group_of[r] = r;
+        group_size[r] = 1;
       }
+      const std::uint32_t g = *slot & 0xFF;
+      group_of[rank] = g;
+      ++group_size[g];
+      ordered[rank++] = f;
+      break;
     }
   }
-  for (std::size_t i = 0; i < multi_count; ++i)
-    finish_group(*model_, mode, priors_, groups[multi[i]]);
-  group_count_ = count;
+  if (!singletons)
+    while (next_suspect(f)) {
+      const std::uint64_t s0 = columns[f].word[0] & fail0, s1 = columns[f].word[1] & fail1;
+      std::size_t h = 0;
+      std::uint32_t g = 0;
+      if (const std::uint32_t* slot = probe(s0, s1, h); slot == nullptr) {
+        g = count++;
+        slots[h] = tag | g;
+        group_sig[g] = {{s0, s1}};
+        group_size[g] = 1;
+      } else {
+        g = *slot & 0xFF;
+        ++group_size[g];
+      }
+      group_of[rank] = g;
+      ordered[rank++] = f;
+    }
+  std::uint32_t* const offsets = out.offsets.data();
+  if (singletons) {
+    std::swap(out.members, d.members_scratch_);  // the suspects in order are the members
+    for (std::uint32_t g = 0; g < count; ++g) offsets[g + 1] = g + 1;
+  } else {
+    for (std::uint32_t g = 0; g < count; ++g) {
+      offsets[g + 1] = offsets[g] + group_size[g];
+      group_size[g] = offsets[g];  // from here: where the group's next member goes
+    }
+    std::size_t* const members = out.members.data();
+    for (std::uint32_t r = 0; r < rank; ++r) members[group_size[group_of[r]]++] = ordered[r];
+  }
+  out.count = count;
+  if (!singletons || !d.model_->refinements.empty())
+    finish_partition(*d.model_, mode, d.priors_, out);
+}
+
+}  // namespace detail
+
+Diagnoser::Diagnoser(const fml::CompiledModel& model, Kernel kernel)
+    : model_(&model), priors_(fault_priors(model)) {
+  const std::size_t faults = model.faults.size();
+  small_labels_ = kernel != Kernel::generic && faults > 0 && faults <= 2 * Bitset::kWordBits;
+  small_groups_ = small_labels_ && model.tests.size() <= 2 * Bitset::kWordBits;
+#if HAVEN_DIAGNOSIS_X86_DISPATCH
+  __builtin_cpu_init();  // in case this runs in a static initialiser, before libgcc's
+  avx2_ = small_groups_ && kernel == Kernel::automatic && __builtin_cpu_supports("avx2") &&
+          __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2") &&
+          __builtin_cpu_supports("popcnt");
+#endif
+  if (small_groups_) {
+    const bool one_word = faults <= Bitset::kWordBits;
+    small_run_ =
+        one_word ? &detail::SmallKernel::run_portable<1> : &detail::SmallKernel::run_portable<2>;
+#if HAVEN_DIAGNOSIS_X86_DISPATCH
+    if (avx2_)
+      small_run_ = one_word ? &detail::SmallKernel::run_avx2<1> : &detail::SmallKernel::run_avx2<2>;
+#endif
+  }
+  // At most one group per suspect: sized once, so run() never grows them.
+  groups_.members.resize(faults);
+  groups_.offsets.resize(faults + 1);
+  groups_.entropy_bits.resize(faults);
+  if (small_groups_) {
+    slots_.assign(kSignatureSlots, 0);
+    group_sig_.resize(faults);
+    group_of_.resize(faults);
+    group_size_.resize(faults);
+    members_scratch_.resize(faults);
+  }
 }
 
 void Diagnoser::run(std::size_t mode, std::span<const TestResult> effective) {
   assert(mode < model_->matrices.size());
   assert(effective.size() == model_->matrices[mode].cover.size());
   if (rows_mode_ != mode) load_mode(mode);  // a mode switch changes the matrix
+  if (small_run_ != nullptr)
+    small_run_(*this, mode, effective);  // chosen once: no size arithmetic per call
+  else
+    run_general(mode, effective);
+}
+
+void Diagnoser::run_general(std::size_t mode, std::span<const TestResult> effective) {
   const std::size_t faults = model_->faults.size();
   const std::size_t words = (faults + Bitset::kWordBits - 1) / Bitset::kWordBits;
-  const FlatRows rows{rows_.data(), words};
   if (small_labels_) {
     failed_count_ =
         words == 1
@@ -998,12 +1452,10 @@ void Diagnoser::run(std::size_t mode, std::span<const TestResult> effective) {
             : small_model_labels<2>(pass_table_.data(), rows_.data(), effective, labels_,
                                     failed_.data(), inconsistent_.data(), fail_words_.data());
   } else {
-    failed_count_ = labels_from_rows(rows, faults, effective, labels_, failed_.data());
+    failed_count_ =
+        labels_from_rows(FlatRows{rows_.data(), words}, faults, effective, labels_, failed_.data());
   }
-  if (small_groups_)
-    run_small_groups(mode);
-  else
-    group_count_ = build_groups(*model_, mode, labels_, failed_tests(), priors_, scratch_, groups_);
+  build_groups(*model_, mode, labels_, failed_tests(), priors_, scratch_, groups_);
 }
 
 DiagnosesResult minimal_hitting_sets(std::span<const Bitset> conflicts,

@@ -69,38 +69,122 @@ std::vector<AmbiguityGroup> ambiguity_groups(const fml::CompiledModel& model, st
                                              const LabelSets& labels,
                                              std::span<const TestResult> effective);
 
+// Ambiguity groups as one flat partition (what the Diagnoser fills without a vector per group):
+// group g's faults are members[offsets[g], offsets[g + 1]), ascending, groups ordered by their
+// first fault. The vectors keep their storage between runs; only `count` groups are valid.
+struct GroupPartition {
+  std::size_t count = 0;
+  std::vector<std::size_t> members;         // the suspects, group after group
+  std::vector<std::uint32_t> offsets;       // count + 1 valid entries, offsets[0] = 0
+  std::vector<double> entropy_bits;         // per group; read only for groups of ≥ 2 (a single
+                                            // fault's entropy is 0 by definition, never stored)
+  std::vector<RankedProcedure> procedures;  // all groups' ranked procedures, group after group
+  std::vector<std::uint32_t> procedure_offsets;  // count + 1 entries, or empty: no procedures
+};
+
+// A read-only view of a GroupPartition: groups()[g] reads like an AmbiguityGroup, spans into
+// the partition (valid until the next run of the Diagnoser that owns it).
+class GroupsView {
+ public:
+  struct Group {
+    std::span<const std::size_t> faults;  // ascending
+    double entropy_bits = 0;
+    std::span<const RankedProcedure> procedures;  // best score first
+    AmbiguityGroup to_value() const;              // a copy with its own vectors
+  };
+  class Iterator {
+   public:
+    Iterator(const GroupsView* view, std::size_t g) : view_(view), g_(g) {}
+    Group operator*() const { return (*view_)[g_]; }
+    Iterator& operator++() {
+      ++g_;
+      return *this;
+    }
+    friend bool operator==(const Iterator&, const Iterator&) = default;
+
+   private:
+    const GroupsView* view_;
+    std::size_t g_;
+  };
+
+  explicit GroupsView(const GroupPartition& partition) : p_(&partition) {}
+  std::size_t size() const { return p_->count; }
+  bool empty() const { return p_->count == 0; }
+  Group operator[](std::size_t g) const {
+    const std::uint32_t begin = p_->offsets[g], end = p_->offsets[g + 1];
+    Group out{{p_->members.data() + begin, end - begin}, 0, {}};
+    if (end - begin >= 2) out.entropy_bits = p_->entropy_bits[g];
+    if (!p_->procedure_offsets.empty()) {
+      const std::uint32_t pb = p_->procedure_offsets[g], pe = p_->procedure_offsets[g + 1];
+      out.procedures = {p_->procedures.data() + pb, pe - pb};
+    }
+    return out;
+  }
+  Iterator begin() const { return {this, 0}; }
+  Iterator end() const { return {this, p_->count}; }
+  // Every group's faults, group after group (offsets()[g] is where group g starts).
+  std::span<const std::size_t> members() const {
+    return {p_->members.data(), p_->count == 0 ? 0 : p_->offsets[p_->count]};
+  }
+  std::span<const std::uint32_t> offsets() const { return {p_->offsets.data(), p_->count + 1}; }
+  // The groups as values, equal element for element to what ambiguity_groups returns.
+  std::vector<AmbiguityGroup> to_values() const;
+
+ private:
+  const GroupPartition* p_;
+};
+
+namespace detail {
+// Two words on a 16-byte boundary: one aligned vector load in the small-model kernel.
+struct alignas(16) WordPair {
+  std::uint64_t word[2];
+};
+struct SmallKernel;  // reasoner.cpp
+}  // namespace detail
+
 // Labels, single-fault candidates, inconsistent tests and ambiguity groups from effective
 // results — what compute_labels + ambiguity_groups give, element for element — with every
 // buffer kept between calls: once warm, run() allocates nothing unless the number or sizes of
 // the groups grow, or the model has refinement procedures to rank (each RankedProcedure holds
 // vectors). The priors are read from the model once. For the on-board loop and the benchmark.
+// The groups come out as one flat partition (GroupsView), not a vector per group: on the AOS
+// hard case (every suspect its own group) writing one AmbiguityGroup per suspect was most of
+// the time.
 //
 // Small models (≤ 128 faults: a D-matrix row fits two words) take a specialised kernel, built
-// once per mode (memory ≈ 5× the mode's matrix):
+// once per mode (memory ≈ 5× the mode's matrix, at least 8 KiB with ≤ 128 tests):
 //   * GOOD from a table of the 16 unions of every 4 consecutive rows, indexed by the 4 PASS
 //     bits of those tests: ⌈T/4⌉ independent lookups instead of one serial step per passed
 //     test (the bit walk was the cost: ~2 cycles per passed test);
-//   * with ≤ 128 tests too, the groups from the transposed matrix: a suspect's signature is its
-//     column ANDed with the FAIL mask (two words), and equal signatures are found by hashing
-//     the suspects in ascending order, so the groups come out ordered by their first fault with
-//     their members ascending — no sort. Cost O(T/4 + T_f + S) for labels, SF and groups.
-// Kernel::generic forces the word-loop path for any size (the reference the kernel is tested
-// against).
+//   * with ≤ 128 tests too, BAD / SUSPECT / SF / inconsistent tests from whichever is shorter:
+//     the failed tests (per test its residual conflict C_t, test-major) or the faults not GOOD
+//     (per fault its column on the failed tests, counting per test "hit once / more" in two
+//     test masks, fault-major) — the same sets either way; and the groups from the transposed
+//     matrix: a suspect's signature is its column ANDed with the FAIL mask (two words), and
+//     equal signatures are found by hashing the suspects in ascending order, so the groups
+//     come out ordered by their first fault with their members ascending — no sort.
+//     Cost O(T/4 + min(T_f, F_ng) + S) for labels, SF and groups.
+// The small-model kernel with ≤ 128 tests exists twice: the portable build, and on x86-64 a
+// build for AVX2 + BMI1/2 + POPCNT that the constructor selects when the CPU has them (the
+// same code; 32 results per compare, popcnt, three-operand instructions).
+// Kernel::portable keeps the small-model kernel but never the AVX2 build; Kernel::generic
+// forces the word-loop path for any size (the reference the kernels are tested against).
 class Diagnoser {
  public:
-  enum class Kernel : std::uint8_t { automatic, generic };
+  enum class Kernel : std::uint8_t { automatic, portable, generic };
 
   explicit Diagnoser(const fml::CompiledModel& model, Kernel kernel = Kernel::automatic);
   // Precondition: mode < model.matrices.size(), effective.size() == model.tests.size().
   void run(std::size_t mode, std::span<const TestResult> effective);
   const LabelSets& labels() const { return labels_; }
-  std::span<const AmbiguityGroup> groups() const { return {groups_.data(), group_count_}; }
+  GroupsView groups() const { return GroupsView(groups_); }
   std::span<const std::size_t> failed_tests() const {  // ascending
     return {failed_.data(), failed_count_};
   }
   // Whether run() takes the small-model label kernel / group kernel (for the tests).
   bool small_labels() const { return small_labels_; }
   bool small_groups() const { return small_groups_; }
+  bool avx2() const { return avx2_; }  // run() takes the AVX2 build of the small kernel
 
   // Scratch of the group partition (public so that the free function can share the code).
   struct GroupScratch {
@@ -114,31 +198,42 @@ class Diagnoser {
   };
 
  private:
+  friend struct detail::SmallKernel;
   void load_mode(std::size_t mode);
-  void run_small_groups(std::size_t mode);
+  void run_general(std::size_t mode, std::span<const TestResult> effective);
 
   const fml::CompiledModel* model_;
   std::vector<double> priors_;
   bool small_labels_ = false;
   bool small_groups_ = false;
+  bool avx2_ = false;
+  // The small-model kernel run() takes (≤ 128 faults and tests), or null: the general path.
+  void (*small_run_)(Diagnoser&, std::size_t, std::span<const TestResult>) = nullptr;
   std::size_t rows_mode_ = static_cast<std::size_t>(-1);  // the mode rows_ holds
   std::vector<core::Bitset::Word> rows_;  // its D-matrix, row t at t·⌈F/64⌉ (contiguous)
   // Small kernel: pass_table_[(c·16 + m)·W + w] = word w of the union of the rows 4c + i with
-  // bit i of m set; columns_[2f + k] = word k of fault f's column (bit t: D[t][f]).
+  // bit i of m set (tests > 128 only); with ≤ 128 tests the same table as pairs, padded to 32
+  // chunks (pass_pairs_[c·16 + m]), the rows as pairs, and column_pairs_[f] = fault f's column
+  // (bit t of word t/64: D[t][f]).
   std::vector<core::Bitset::Word> pass_table_;
-  std::vector<std::uint64_t> columns_;
+  std::vector<detail::WordPair> pass_pairs_;
+  std::vector<detail::WordPair> row_pairs_;
+  std::vector<detail::WordPair> column_pairs_;
   std::vector<std::size_t> inconsistent_;  // scratch: room for every test
   std::vector<std::uint64_t> fail_words_;  // the FAIL tests of the last run, ≥ 2 words
-  std::array<std::uint8_t, 256> slots_{};  // signature hash → group + 1 (0: empty)
-  std::vector<std::array<std::uint64_t, 2>> group_sig_;  // per group: its signature
-  std::vector<std::uint8_t> group_slot_;                 // per group: its slot
-  std::vector<std::uint32_t> multi_;                     // scratch: groups with ≥ 2 members
+  // Signature hash → (generation << 8 | group): a slot is empty unless it holds this run's
+  // generation, so no run clears the table (all of it only when the generation wraps).
+  std::vector<std::uint32_t> slots_;
+  std::uint32_t generation_ = 0;
+  std::vector<detail::WordPair> group_sig_;   // per group: its signature
+  std::vector<std::uint32_t> group_of_;       // per suspect rank: its group
+  std::vector<std::uint32_t> group_size_;     // per group: its number of members
+  std::vector<std::size_t> members_scratch_;  // suspects in ascending order, before regrouping
   LabelSets labels_;
   std::vector<std::size_t> failed_;  // room for every test; the first failed_count_ are valid
   std::size_t failed_count_ = 0;
   GroupScratch scratch_;
-  std::vector<AmbiguityGroup> groups_;  // the first group_count_ are valid
-  std::size_t group_count_ = 0;
+  GroupPartition groups_;
 };
 
 struct DiagnosesResult {

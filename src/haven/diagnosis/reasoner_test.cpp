@@ -173,6 +173,28 @@ TEST(Reasoner, ActiveTestsCountOnlyWhileTheirProcedureRuns) {
   EXPECT_THAT(running.groups, IsEmpty());
 }
 
+// The Diagnoser's flat group partition carries each group's ranked procedures and entropy,
+// in every kernel, exactly as the value API's groups.
+TEST(Reasoner, DiagnoserGroupsCarryTheRankedProcedures) {
+  const auto model = model_with_procedure();
+  const std::vector<TestResult> effective = {F, U, U, U};
+  const LabelSets labels = compute_labels(model.matrices[0], model.faults.size(), effective);
+  const std::vector<AmbiguityGroup> want = ambiguity_groups(model, 0, labels, effective);
+  ASSERT_EQ(want.size(), 1u);
+  ASSERT_EQ(want[0].procedures.size(), 1u);
+  for (const auto kernel :
+       {Diagnoser::Kernel::automatic, Diagnoser::Kernel::portable, Diagnoser::Kernel::generic}) {
+    Diagnoser d(model, kernel);
+    d.run(0, effective);
+    EXPECT_EQ(d.groups().to_values(), want);
+    ASSERT_EQ(d.groups().size(), 1u);
+    EXPECT_THAT(d.groups()[0].faults, ElementsAre(0, 1, 2));
+    EXPECT_NEAR(d.groups()[0].entropy_bits, std::log2(3.0), 1e-12);
+    d.run(0, std::vector<TestResult>{P, U, U, U});  // nothing failed: no group
+    EXPECT_TRUE(d.groups().empty());
+  }
+}
+
 TEST(Reasoner, ProceduresAreRankedByGainPerCostAndNonSplittingOnesAreNotOffered) {
   // Four suspects seen by T1; T2 splits {F1,F2}/{F3,F4}; T3 splits {F1}/{F2,F3,F4};
   // T4 sees all four (cannot split); T5, T6 together tell all four apart.
@@ -474,7 +496,7 @@ RC_GTEST_PROP(ReasonerProperty, DiagnoserEqualsTheValueFunctionsAcrossCalls, ())
     const LabelSets want = compute_labels(model.matrices[mode], c.rows.size(), effective);
     RC_ASSERT(d.labels() == want);
     const auto groups = ambiguity_groups(model, mode, want, effective);
-    RC_ASSERT(std::vector<AmbiguityGroup>(d.groups().begin(), d.groups().end()) == groups);
+    RC_ASSERT(d.groups().to_values() == groups);
     std::vector<std::size_t> failed;
     for (std::size_t t = 0; t < effective.size(); ++t)
       if (effective[t] == TestResult::fail) failed.push_back(t);
@@ -520,7 +542,9 @@ NaiveDiagnosis naive_diagnosis(const fml::CompiledModel& model, std::size_t mode
 }
 
 // The small-model kernel (≤ 128 faults: GOOD from the 4-row union table; with ≤ 128 tests too,
-// groups from hashed column signatures) equals the generic word loops and the naive rule, on
+// labels test-major or fault-major and groups from hashed column signatures into a flat
+// partition), in its AVX2 build (where the CPU has one) and its portable build, equals the
+// generic word loops and the naive rule, on
 // 1–130 faults (one word, two words, and just past the kernel's limit) and 1–140 tests, call
 // after call with changing results — from all-fail (many suspects, the AOS hard case) to mostly
 // passed — and a mode switch to a matrix with duplicated fault columns (large groups, colliding
@@ -537,11 +561,14 @@ RC_GTEST_PROP(ReasonerProperty, SmallModelKernelEqualsTheGenericPathAndTheNaiveR
       model.matrices[1].cover[t].set(
           f, twin == f ? rng() % 5 == 0 : model.matrices[1].cover[t].test(twin));
   }
-  Diagnoser fast(model);
+  Diagnoser fast(model);  // the AVX2 build where the CPU has it
+  Diagnoser portable(model, Diagnoser::Kernel::portable);
   Diagnoser generic(model, Diagnoser::Kernel::generic);
   RC_ASSERT(fast.small_labels() == (faults <= 128));
   RC_ASSERT(fast.small_groups() == (faults <= 128 && tests <= 128));
-  RC_ASSERT(!generic.small_labels() && !generic.small_groups());
+  RC_ASSERT(portable.small_groups() == fast.small_groups() && !portable.avx2());
+  RC_ASSERT(!fast.avx2() || fast.small_groups());
+  RC_ASSERT(!generic.small_labels() && !generic.small_groups() && !generic.avx2());
   const int calls = *rc::gen::inRange(1, 6);
   for (int k = 0; k < calls; ++k) {
     const std::size_t mode = rng() % 2;
@@ -555,13 +582,16 @@ RC_GTEST_PROP(ReasonerProperty, SmallModelKernelEqualsTheGenericPathAndTheNaiveR
                                          : TestResult::fail);
     }
     fast.run(mode, effective);
+    portable.run(mode, effective);
     generic.run(mode, effective);
-    RC_ASSERT(fast.labels() == generic.labels());
-    RC_ASSERT(std::vector<AmbiguityGroup>(fast.groups().begin(), fast.groups().end()) ==
-              std::vector<AmbiguityGroup>(generic.groups().begin(), generic.groups().end()));
-    RC_ASSERT(
-        std::vector<std::size_t>(fast.failed_tests().begin(), fast.failed_tests().end()) ==
-        std::vector<std::size_t>(generic.failed_tests().begin(), generic.failed_tests().end()));
+    const std::vector<std::size_t> generic_failed(generic.failed_tests().begin(),
+                                                  generic.failed_tests().end());
+    for (const Diagnoser* d : {&fast, &portable}) {
+      RC_ASSERT(d->labels() == generic.labels());
+      RC_ASSERT(d->groups().to_values() == generic.groups().to_values());
+      RC_ASSERT(std::vector<std::size_t>(d->failed_tests().begin(), d->failed_tests().end()) ==
+                generic_failed);
+    }
     const NaiveDiagnosis want = naive_diagnosis(model, mode, effective);
     const LabelSets& l = fast.labels();
     for (std::size_t f = 0; f < faults; ++f) {
@@ -574,7 +604,8 @@ RC_GTEST_PROP(ReasonerProperty, SmallModelKernelEqualsTheGenericPathAndTheNaiveR
       RC_ASSERT(l.single_fault.test(f) == want.single_fault[f]);
     }
     std::vector<std::vector<std::size_t>> got_groups;
-    for (const AmbiguityGroup& g : fast.groups()) got_groups.push_back(g.faults);
+    for (const GroupsView::Group g : fast.groups())
+      got_groups.emplace_back(g.faults.begin(), g.faults.end());
     RC_ASSERT(got_groups == want.groups);
   }
 }
