@@ -115,6 +115,18 @@ void BM_Full(benchmark::State& state) {
 }
 BENCHMARK(BM_Full)->Apply(args);
 
+// The same without the AVX2 build of the small-model kernel (what a CPU without AVX2 gets).
+void BM_FullPortable(benchmark::State& state) {
+  const Problem& p = problem_of(state);
+  haven::diagnosis::Diagnoser d(p.model, haven::diagnosis::Diagnoser::Kernel::portable);
+  for (auto _ : state) {
+    d.run(0, p.results);
+    benchmark::DoNotOptimize(d.labels().bad.words());
+    benchmark::DoNotOptimize(d.groups().members().data());
+  }
+}
+BENCHMARK(BM_FullPortable)->Apply(args);
+
 // The same through the value API (compute_labels + ambiguity_groups, fresh vectors each call).
 void BM_FullValues(benchmark::State& state) {
   const Problem& p = problem_of(state);

@@ -303,7 +303,7 @@ std::size_t small_model_labels(const Bitset::Word* table, const Bitset::Word* ro
 }
 
 // Signature slots of the small-model group kernel: ≤ 128 groups in 512 slots keeps linear
-// probing near one probe (at 256 slots the collisions were a visible part of the hard case).
+// probing near one probe (1,024 and 2,048 slots measured the same on the hard case).
 constexpr std::size_t kSignatureSlots = 512;
 
 // The ambiguity group of a suspect from its signature (small-model kernel): a Fibonacci
