@@ -1201,40 +1201,50 @@ inline void SmallKernel::labels(Diagnoser& d, const ResultMasks& masks, std::siz
   const Set not_good = ~good & valid;
 
   std::size_t* const failed = d.failed_.data();
-  std::size_t failed_count = 0;
-  for (std::uint64_t m = fail0; m; m &= m - 1)
-    failed[failed_count++] = static_cast<std::size_t>(std::countr_zero(m));
-  for (std::uint64_t m = fail1; m; m &= m - 1)
-    failed[failed_count++] = 64 + static_cast<std::size_t>(std::countr_zero(m));
+  const std::size_t failed_count = popcount<kPopcnt>(fail0) + popcount<kPopcnt>(fail1);
   d.failed_count_ = failed_count;
   d.fail_words_[0] = fail0;
   d.fail_words_[1] = fail1;
+  auto list_failed = [&] {
+    std::size_t k = 0;
+    for (std::uint64_t m = fail0; m; m &= m - 1)
+      failed[k++] = static_cast<std::size_t>(std::countr_zero(m));
+    for (std::uint64_t m = fail1; m; m &= m - 1)
+      failed[k++] = 64 + static_cast<std::size_t>(std::countr_zero(m));
+  };
 
   Set bad{}, conflict_union{}, sf{};
   std::uint64_t inconsistent0 = 0, inconsistent1 = 0;
-  if (failed_count != 0) {
-    const std::size_t not_good_count = popcount<kPopcnt>(word_of<0>(not_good)) +
-                                       (kWords == 2 ? popcount<kPopcnt>(word_of<1>(not_good)) : 0);
-    if (not_good_count >= failed_count) {
-      Set cover_union{}, cover_meet = ~Set{};
-      const detail::WordPair* rows = d.row_pairs_.data();
-      for (std::size_t k = 0; k < failed_count; ++k) {
-        const std::size_t t = failed[k];
+  if (failed_count == 0) {  // nothing failed: no conflict, no candidate, no failed list
+  } else if (popcount<kPopcnt>(word_of<0>(not_good)) +
+                 (kWords == 2 ? popcount<kPopcnt>(word_of<1>(not_good)) : 0) >=
+             failed_count) {
+    // Test-major, straight from the FAIL bits (the list written on the way).
+    Set cover_union{}, cover_meet = ~Set{};
+    const detail::WordPair* rows = d.row_pairs_.data();
+    std::size_t k = 0;
+    auto failed_in_word = [&](std::uint64_t fail_w, std::size_t base, std::uint64_t& inconsistent) {
+      for (std::uint64_t m = fail_w; m; m &= m - 1) {
+        const std::size_t t = base + static_cast<std::size_t>(std::countr_zero(m));
+        failed[k++] = t;
         const Set cover = load_set<kWords>(rows[t]);
         cover_union |= cover;
         cover_meet &= cover;
         const Set c = cover & not_good;  // C_t
         const std::uint64_t c0 = word_of<0>(c), c1 = word_of<1>(c), x = c0 | c1;
-        if (((x & (x - 1)) | (c0 & c1)) == 0) [[unlikely]] {  // |C_t| ≤ 1
-          if (x == 0)
-            (t < 64 ? inconsistent0 : inconsistent1) |= std::uint64_t{1} << (t % 64);
-          else
-            bad |= c;
+        if (((x & (x - 1)) | (c0 & c1)) == 0) {  // |C_t| ≤ 1: BAD, or (C_t = ∅) inconsistent
+          bad |= c;
+          inconsistent |= x == 0 ? m & (~m + 1) : 0;
         }
       }
-      conflict_union = cover_union & not_good;
-      sf = cover_meet & not_good;
-    } else {
+    };
+    failed_in_word(fail0, 0, inconsistent0);
+    failed_in_word(fail1, 64, inconsistent1);
+    conflict_union = cover_union & not_good;
+    sf = cover_meet & not_good;
+  } else {
+    list_failed();
+    {
       const detail::WordPair* columns = d.column_pairs_.data();
       std::uint64_t once0 = 0, once1 = 0, twice0 = 0, twice1 = 0;
       for_each_bit<kWords>(not_good, [&](std::size_t f) {

@@ -152,7 +152,8 @@ struct SmallKernel;  // reasoner.cpp
 // the time.
 //
 // Small models (≤ 128 faults: a D-matrix row fits two words) take a specialised kernel, built
-// once per mode (memory ≈ 5× the mode's matrix, at least 8 KiB with ≤ 128 tests):
+// once per mode (memory ≈ 5× the mode's matrix; with ≤ 128 tests a fixed ~10 KiB — the union
+// table padded to 128 tests, 512 hash slots — plus 32 bytes per test and per fault):
 //   * GOOD from a table of the 16 unions of every 4 consecutive rows, indexed by the 4 PASS
 //     bits of those tests: ⌈T/4⌉ independent lookups instead of one serial step per passed
 //     test (the bit walk was the cost: ~2 cycles per passed test);
