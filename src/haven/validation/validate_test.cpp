@@ -134,24 +134,31 @@ TEST(Validator, RejectsFlyingBelowTheMinimumHeight) {
   EXPECT_TRUE(has_rule(r, "min_agl")) << rules(r);
 }
 
+// A hand-made divert plan from `start` at t = 1000 s with 80 % charge; the steps are the test's.
+planning::Plan divert_plan(std::string site, planning::Position start) {
+  planning::Plan plan;
+  plan.terminal = planning::Terminal::divert;
+  plan.site = std::move(site);
+  plan.start = start;
+  plan.start_t_s = 1000;
+  plan.start_soc = plan.start_soc_pessimistic = 0.8;
+  return plan;
+}
+
+planning::Step step(planning::StepKind kind, double x, double y, double z, double t_s) {
+  planning::Step st;
+  st.kind = kind;
+  st.schema = "DA";
+  st.position = {x, y, z};
+  st.t_s = t_s;
+  st.emergency = true;
+  return st;
+}
+
 TEST(Validator, RejectsAFenceCrossingWithoutItsFunction) {
   Bench s;
   s.health.labels[Ids::lidar] = FaultLabel::bad;
-  planning::Plan plan;
-  plan.terminal = planning::Terminal::divert;
-  plan.site = "south";
-  plan.start = {0, 0, 15};
-  plan.start_t_s = 1000;
-  plan.start_soc = plan.start_soc_pessimistic = 0.8;
-  auto step = [](planning::StepKind k, double x, double y, double z, double t) {
-    planning::Step st;
-    st.kind = k;
-    st.schema = "DA";
-    st.position = {x, y, z};
-    st.t_s = t;
-    st.emergency = true;
-    return st;
-  };
+  planning::Plan plan = divert_plan("south", {0, 0, 15});
   plan.steps = {step(planning::StepKind::go_to, 100, -150, 15, 1100),
                 step(planning::StepKind::land, 100, -150, 0, 1120)};
   auto r = s.check(plan);
@@ -184,19 +191,9 @@ TEST(Validator, ALegLeavingANonConvexInclusionFenceBetweenTwoInsidePointsIsAViol
     u.footprint.ring.push_back(f.to_latlon(x, y));
   data.fences.push_back(u);
   Bench s(std::move(data));
-  planning::Plan plan;
-  plan.terminal = planning::Terminal::divert;
-  plan.site = "third";
-  plan.start = {0, 100, 15};
-  plan.start_t_s = 1000;
-  plan.start_soc = plan.start_soc_pessimistic = 0.8;
+  planning::Plan plan = divert_plan("third", {0, 100, 15});
   auto go = [](double x, double y, double t) {
-    planning::Step st;
-    st.kind = planning::StepKind::go_to;
-    st.schema = "DA";
-    st.position = {x, y, 15};
-    st.t_s = t;
-    return st;
+    return step(planning::StepKind::go_to, x, y, 15, t);
   };
   plan.steps = {go(0, 150, 1020)};  // inside the west arm: no fence problem
   EXPECT_FALSE(has_rule(s.check(plan), "fence")) << rules(s.check(plan));
