@@ -167,6 +167,12 @@ struct Vertex {
   Point next;
   std::uint32_t shape = 0;
   bool candidate = false;  // convex from the free side: may be a bend of a shortest path
+  // Position-independent facts, found once at build: the other keep-outs the vertex lies
+  // strictly inside (a range of Impl::vertex_inside) and whether it is outside the inclusion.
+  std::uint32_t inside_begin = 0;
+  std::uint32_t inside_count = 0;
+  bool outside_inclusion = false;
+  std::uint32_t candidate_index = std::numeric_limits<std::uint32_t>::max();
 };
 
 struct Shape {
@@ -193,6 +199,18 @@ struct Router::Impl {
   Rtree index;  // keep-out shapes
 
   void add_vertices(std::uint32_t shape_index);
+  // Fills the vertices' position-independent facts and, for a small graph, the bitangent matrix.
+  void index_vertices();
+  std::vector<std::uint32_t> vertex_inside;  // see Vertex::inside_begin
+  // Bitangent matrix of the candidate vertices (row = candidate index, one bit per candidate):
+  // whether leaving one towards the other is a tangent at both ends. Built only up to
+  // RouterOptions::bitangent_matrix_max_candidates; larger graphs test tangents as they go.
+  std::size_t bitangent_words = 0;  // per row; 0 = no matrix
+  std::vector<std::uint64_t> bitangent;
+  bool bitangent_pair(const Vertex& u, const Vertex& w) const {
+    const std::uint32_t j = w.candidate_index;
+    return (bitangent[u.candidate_index * bitangent_words + j / 64] >> (j % 64)) & 1u;
+  }
   std::vector<std::uint32_t> containing(const Point& p) const;
   bool outside_inclusion(const Point& p) const;
   bool inside_inclusion_or_on(const Point& p) const;
@@ -417,6 +435,37 @@ struct Entry {
 };
 }  // namespace
 
+void Router::Impl::index_vertices() {
+  std::vector<std::uint32_t> candidates;
+  std::vector<IndexValue> hits;
+  for (std::uint32_t v = 0; v < vertices.size(); ++v) {
+    Vertex& vx = vertices[v];
+    if (!vx.candidate) continue;
+    vx.candidate_index = static_cast<std::uint32_t>(candidates.size());
+    candidates.push_back(v);
+    vx.outside_inclusion = outside_inclusion(vx.p);
+    hits.clear();
+    index.query(bgi::intersects(vx.p), std::back_inserter(hits));
+    std::sort(hits.begin(), hits.end(),
+              [](const IndexValue& a, const IndexValue& b) { return a.second < b.second; });
+    vx.inside_begin = static_cast<std::uint32_t>(vertex_inside.size());
+    for (const auto& [box, other] : hits)
+      if (other != vx.shape && detail::strictly_inside(vx.p, shapes[other].polygon))
+        vertex_inside.push_back(other);
+    vx.inside_count = static_cast<std::uint32_t>(vertex_inside.size()) - vx.inside_begin;
+  }
+  if (candidates.empty() || candidates.size() > options.bitangent_matrix_max_candidates) return;
+  bitangent_words = (candidates.size() + 63) / 64;
+  bitangent.assign(candidates.size() * bitangent_words, 0);
+  for (std::size_t i = 0; i < candidates.size(); ++i)
+    for (std::size_t j = 0; j < candidates.size(); ++j) {
+      const Vertex& u = vertices[candidates[i]];
+      const Vertex& w = vertices[candidates[j]];
+      if (i != j && tangent(u, w.p) && tangent(w, u.p))
+        bitangent[i * bitangent_words + j / 64] |= std::uint64_t{1} << (j % 64);
+    }
+}
+
 Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
                                          const std::vector<char>& in_set,
                                          const std::vector<std::uint32_t>& set_list,
@@ -431,16 +480,12 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
     for (std::uint32_t v = shape.v_begin; v < shape.v_end; ++v) {
       const Vertex& vx = vertices[v];
       if (!vx.candidate || blocked[v]) continue;
-      // Usable only if not strictly inside another shape of the working set.
-      bool inside = false;
-      for (std::uint32_t other : set_list)
-        if (other != si && bg::covered_by(vx.p, shapes[other].box) &&
-            detail::strictly_inside(vx.p, shapes[other].polygon)) {
-          inside = true;
-          break;
-        }
-      if (!inside && outside_inclusion(vx.p)) inside = true;
-      if (!inside) ids.push_back(v);
+      // Usable only if not strictly inside another shape of the working set, nor outside the
+      // inclusion.
+      bool unusable = vx.outside_inclusion;
+      for (std::uint32_t k = 0; k < vx.inside_count && !unusable; ++k)
+        unusable = in_set[vertex_inside[vx.inside_begin + k]] != 0;
+      if (!unusable) ids.push_back(v);
     }
   };
   for (std::uint32_t si : set_list) add_shape(si);
@@ -480,8 +525,12 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
     for (std::uint32_t w = 1; w < n; ++w) {
       if (closed[w] || w == e.node) continue;
       const Point& wp = point_of(w);
-      if (uv && !tangent(*uv, wp)) continue;
-      if (w >= 2 && !tangent(vertices[ids[w]], u)) continue;
+      if (uv && w >= 2 && bitangent_words > 0) {
+        if (!bitangent_pair(*uv, vertices[ids[w]])) continue;
+      } else {
+        if (uv && !tangent(*uv, wp)) continue;
+        if (w >= 2 && !tangent(vertices[ids[w]], u)) continue;
+      }
       const double gw = e.g + distance(u, wp);
       open.push({gw + to_goal[w], gw, w, e.node});
     }
@@ -658,6 +707,7 @@ core::Result<Router> Router::build(const Scene& scene, const RouterOptions& opti
   impl->index = Rtree(values.begin(), values.end());
   for (std::size_t i = 0; i < impl->shapes.size(); ++i)
     impl->add_vertices(static_cast<std::uint32_t>(i));
+  impl->index_vertices();
   return Router(std::move(impl));
 }
 

@@ -71,6 +71,10 @@ struct RouterOptions {
   // Round joins of the buffer: points per full circle (8 ... 256). The buffer distance is
   // margin / cos(pi / n) so that every chord keeps the margin: 2 % more at 16.
   int points_per_circle = 16;
+  // Up to this many candidate vertices the router tabulates at build which vertex pairs are
+  // bitangent (a bit matrix, a few ms at the limit); above it the search tests tangents as it
+  // goes. Same routes either way (a property test compares them).
+  std::size_t bitangent_matrix_max_candidates = 512;
 };
 
 enum class RouteStatus {

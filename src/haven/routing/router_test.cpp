@@ -487,6 +487,11 @@ RC_GTEST_PROP(Router, MatchesTheBruteForceShortestPathOnRandomScenes, ()) {
   std::vector<Route> lazy;
   while (auto next = query.next()) lazy.push_back(std::move(*next));
   RC_ASSERT(same_points(lazy, r.routes));
+  // Tangents tested as the search goes (what a large scene does) instead of the build's table.
+  auto untabled =
+      Router::build(scene, RouterOptions{.margin_m = margin, .bitangent_matrix_max_candidates = 0});
+  RC_ASSERT(untabled.has_value());
+  RC_ASSERT(same_points(untabled->route(s, g, 2).routes, r.routes));
 }
 
 RC_GTEST_PROP(Router, AStartInsideAlwaysLeavesStraightToTheNearestFreeBoundaryPoint, ()) {
