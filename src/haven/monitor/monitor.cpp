@@ -651,8 +651,12 @@ struct Monitor::Impl {
         case TOp::since_sync:
           if (!kAtEnd) each([&](TNode& n) { step_since_sync(n); });
           break;
-        case TOp::and_op: each([&](TNode& n) { advance_and(n); }); break;
-        case TOp::xor_op: each([&](TNode& n) { advance_xor(n); }); break;
+        case TOp::and_op:
+          each([&](TNode& n) { advance_lagging<and_bytes, kNo, kUnknown>(n); });
+          break;
+        case TOp::xor_op:
+          each([&](TNode& n) { advance_lagging<xor_bytes, kUnknown, kNo>(n); });
+          break;
         case TOp::always: each([&](TNode& n) { advance_always<kAtEnd>(n); }); break;
         case TOp::until: each([&](TNode& n) { advance_until<kAtEnd>(n); }); break;
         case TOp::historically: each([&](TNode& n) { advance_historically(n); }); break;
@@ -695,39 +699,24 @@ struct Monitor::Impl {
     n.push(n.s2 >= std::max(oldest, n.s1) ? kYes : n.s3 < std::max(oldest, n.s0) ? kNo : kUnknown);
   }
 
-  // AND over operands that may lag (a future-time operand): the verdict for step i comes as
-  // soon as one known operand is false or both are known.
-  void advance_and(TNode& n) {
+  // A binary connective over operands that may lag (a future-time operand): the verdict for step
+  // i comes when both operands are known, or earlier when the one known operand already decides
+  // it (kDecisive: false for AND, unknown for XOR). A missing operand reads kMissing, chosen so
+  // that it never looks decisive.
+  template <std::uint8_t (*Combine)(std::uint8_t, std::uint8_t), std::uint8_t kDecisive,
+            std::uint8_t kMissing>
+  void advance_lagging(TNode& n) {
     const TNode& a = tnodes[n.c0];
     const TNode& b = tnodes[n.c1];
     while (n.done <= k) {
       const std::int64_t i = n.done;
       const bool ka = i < a.done, kb = i < b.done;
-      const std::uint8_t va = ka ? read(a, n.read0, i) : kUnknown;
-      const std::uint8_t vb = kb ? read(b, n.read1, i) : kUnknown;
+      const std::uint8_t va = ka ? read(a, n.read0, i) : kMissing;
+      const std::uint8_t vb = kb ? read(b, n.read1, i) : kMissing;
       if (ka && kb) {
-        n.push(and_bytes(va, vb));
-      } else if (va == kNo || vb == kNo) {  // a missing operand reads unknown, never no
-        n.push(kNo);
-      } else {
-        return;
-      }
-    }
-  }
-
-  // XOR over operands that may lag: one known unknown operand already decides unknown.
-  void advance_xor(TNode& n) {
-    const TNode& a = tnodes[n.c0];
-    const TNode& b = tnodes[n.c1];
-    while (n.done <= k) {
-      const std::int64_t i = n.done;
-      const bool ka = i < a.done, kb = i < b.done;
-      const std::uint8_t va = ka ? read(a, n.read0, i) : kNo;
-      const std::uint8_t vb = kb ? read(b, n.read1, i) : kNo;
-      if (ka && kb) {
-        n.push(xor_bytes(va, vb));
-      } else if (va == kUnknown || vb == kUnknown) {  // a missing operand reads no here
-        n.push(kUnknown);
+        n.push(Combine(va, vb));
+      } else if (va == kDecisive || vb == kDecisive) {
+        n.push(kDecisive);
       } else {
         return;
       }

@@ -557,12 +557,10 @@ Router::Impl::Search Router::Impl::shortest(const Point& s, const Point& g,
   std::vector<std::uint32_t> hit;
   entered(s, g, start_key(), goal_key(), memo, hit);
   for (;;) {
-    bool added = false;
     for (std::uint32_t i : hit)
       if (!in_set[i]) {
         in_set[i] = 1;
         set_list.push_back(i);
-        added = true;
       }
     std::sort(set_list.begin(), set_list.end());
     Search result = astar(s, g, in_set, set_list, blocked, memo);
@@ -578,7 +576,6 @@ Router::Impl::Search Router::Impl::shortest(const Point& s, const Point& g,
     bool fresh = false;
     for (std::uint32_t i : hit) fresh = fresh || !in_set[i];
     if (!fresh) return result;
-    (void)added;
   }
 }
 
@@ -733,9 +730,9 @@ struct RouteQuery::State {
   std::vector<Candidate> pool;
   std::vector<std::vector<char>> tried;
   std::vector<Router::Impl::Search> accepted;
-  // Searches whose alternatives are still to be generated (done on the next call, so that the
+  // The search whose alternatives are still to be generated (done on the next call, so that the
   // last route a caller takes costs no searches beyond its own).
-  std::vector<Candidate> to_expand;
+  std::optional<Candidate> to_expand;
   std::size_t produced = 0;
 
   State(const Router::Impl& impl, std::size_t alternatives)
@@ -834,7 +831,7 @@ void RouteQuery::State::begin(Point from_point, Point to_point) {
   }
   status = RouteStatus::found;
   accepted.push_back(best);
-  to_expand.push_back({std::move(best), std::move(none)});
+  to_expand = Candidate{std::move(best), std::move(none)};
 }
 
 Route RouteQuery::State::finish(const Router::Impl::Search& search) const {
@@ -895,8 +892,8 @@ std::optional<Route> RouteQuery::State::next() {
   }
   if (produced > max_alternatives) return std::nullopt;
   for (;;) {
-    for (const Candidate& c : to_expand) expand(c);
-    to_expand.clear();
+    if (to_expand) expand(*to_expand);
+    to_expand.reset();
     if (pool.empty()) return std::nullopt;
     auto it =
         std::min_element(pool.begin(), pool.end(), [](const Candidate& a, const Candidate& b) {
@@ -910,7 +907,7 @@ std::optional<Route> RouteQuery::State::next() {
         distinct = false;
         break;
       }
-    to_expand.push_back(c);
+    to_expand = c;
     if (distinct) {
       accepted.push_back(c.search);
       ++produced;
