@@ -2,7 +2,6 @@
 // many closed-loop flights of random variations of one scenario (haven/loop/campaign.hpp), one
 // JSON line per run and a summary. Exit 1 when a run ended unsafe or a validator violation was
 // found (the campaign's negative verdict), 2 for bad input.
-#include <chrono>
 #include <memory>
 #include <optional>
 #include <string>
@@ -29,10 +28,6 @@ struct Options {
   std::optional<std::size_t> only_run;
 };
 
-double steady_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 std::string ms(std::optional<double> s) {
   return s ? fmt::format("{:.2f} ms", *s * 1000) : std::string("-");
 }
@@ -50,7 +45,7 @@ int campaign(const Options& opts) {
   options.seed = opts.seed;
   options.jobs = opts.jobs;
   options.shard = *shard;
-  options.wall_clock_s = steady_s;
+  options.wall_clock_s = steady_clock_s;
   if (opts.only_run) {  // replay one run of the campaign
     if (*opts.only_run >= opts.runs)
       return report(core::Error{

@@ -1,5 +1,6 @@
 #include "apps/haven/command.hpp"
 
+#include <chrono>
 #include <cstdio>
 
 #include <fmt/format.h>
@@ -33,8 +34,13 @@ int write_output(const std::string& path, std::string_view content) {
     std::fwrite(content.data(), 1, content.size(), stdout);
     return 0;
   }
-  if (auto written = core::write_file_atomically(path, content); !written) return report(written.error());
+  if (auto written = core::write_file_atomically(path, content); !written)
+    return report(written.error());
   return 0;
+}
+
+double steady_clock_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 }  // namespace haven::app

@@ -41,4 +41,8 @@ int report(const core::Error& error);
 // Writes `content` to `path` atomically, or to stdout when path is "-". Returns 0 or reports.
 int write_output(const std::string& path, std::string_view content);
 
+// Seconds on the monotonic clock. The commands are the edge that owns the clock; the core gets
+// it only as a function (a planner deadline, a campaign's wall time).
+double steady_clock_s();
+
 }  // namespace haven::app

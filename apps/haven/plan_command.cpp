@@ -1,5 +1,4 @@
 // `haven plan`: the Decision Maker on files (docs/cli/plan.md).
-#include <chrono>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -45,11 +44,9 @@ int run(const Options& o) {
   options.mode = o.search == "best" ? planning::SearchMode::best : planning::SearchMode::first;
   options.budget.max_nodes = o.max_nodes;
   // The CLI is the edge: it owns the clock and hands the planner a deadline (house rule 1).
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = steady_clock_s();
   if (o.deadline_ms > 0) {
-    options.budget.now_s = [t0] {
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    };
+    options.budget.now_s = [t0] { return steady_clock_s() - t0; };
     options.budget.deadline_s = o.deadline_ms / 1000.0;
   }
   auto vopts =
