@@ -1,5 +1,6 @@
 #include "haven/diagnosis/results.hpp"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "haven/core/did_you_mean.hpp"
+#include "haven/core/located_json.hpp"
 
 namespace haven::diagnosis {
 
@@ -76,6 +78,7 @@ class Collector {
     return {file_, line, column};
   }
   core::Diagnostics& diagnostics() { return diagnostics_; }
+  const std::string& file() const { return file_; }
 
  private:
   std::string file_;
@@ -98,293 +101,96 @@ void add_entry(std::vector<ResultEntry>& entries, std::map<std::string, std::siz
 
 // ---- JSON: one flat object -------------------------------------------------------------------
 
-class JsonReader {
- public:
-  JsonReader(std::string_view text, Collector& out) : text_(text), out_(out) {}
+const std::array<std::string, 2> kResultKeys = {"result", "t_s"};
 
-  // False after a syntax error (already reported).
-  bool parse(std::vector<ResultEntry>& entries) {
-    std::map<std::string, std::size_t> seen;
-    skip_ws();
-    if (!expect('{', "'{' to open the object of test results")) return false;
-    skip_ws();
-    if (peek() == '}') {
-      advance();
-      return finish();
+std::string json_result_hint(const core::JsonValue& v) {
+  return v.is_string() ? result_hint(v.string) : std::string();
+}
+
+// "PASS" or {"result": "PASS", "t_s": 1.5}; false (and the problem recorded) when it is neither.
+bool read_json_result(const core::JsonValue& v, Collector& out, ResultEntry& entry) {
+  const auto word = [&](const core::JsonValue& w) {
+    if (const auto r = w.is_string() ? parse_test_result(w.string) : std::nullopt) {
+      entry.result = *r;
+      return true;
     }
-    while (true) {
-      skip_ws();
-      const auto [line, column] = position();
-      std::string id;
-      if (!read_string(id, "a test id in double quotes")) return false;
-      skip_ws();
-      if (!expect(':', "':' after the test id")) return false;
-      skip_ws();
-      ResultEntry entry;
-      entry.test_id = std::move(id);
-      entry.where = out_.at(line, column);
-      bool ok = true;
-      if (!read_value(entry, ok)) return false;
-      if (entry.test_id.empty()) {
-        out_.error(line, column, "empty test id");
+    out.error(w.line, w.column,
+              w.is_string() ? fmt::format("'{}' is not a result (expected PASS, FAIL or UNKNOWN)",
+                                          printable(w.string))
+                            : fmt::format("expected a result (PASS, FAIL or UNKNOWN), found {}",
+                                          core::json_type_name(w.type)),
+              json_result_hint(w));
+    return false;
+  };
+  if (v.is_string()) return word(v);
+  if (!v.is_object()) {
+    out.error(v.line, v.column,
+              fmt::format("expected a result (\"PASS\", \"FAIL\" or \"UNKNOWN\") or an object "
+                          "{{\"result\": …, \"t_s\": …}}, found {}",
+                          core::json_type_name(v.type)));
+    return false;
+  }
+  bool ok = true;
+  bool have_result = false;
+  for (std::size_t k = 0; k < v.keys.size(); ++k) {
+    const auto& key = v.keys[k];
+    const auto [line, column] = v.key_positions[k];
+    const core::JsonValue& value = v.values[k];
+    const bool repeated = std::find(v.keys.begin(), v.keys.begin() + k, key) != v.keys.begin() + k;
+    if (repeated && (key == "result" || key == "t_s")) {
+      out.error(line, column, fmt::format("\"{}\" is given twice", key));
+      ok = false;
+    } else if (key == "result") {
+      have_result = true;
+      ok = word(value) && ok;
+    } else if (key == "t_s") {
+      if (value.is_number()) {
+        entry.t_s = value.number;
+      } else {
+        out.error(value.line, value.column,
+                  fmt::format("expected a finite number of seconds for \"t_s\", found {}",
+                              core::json_type_name(value.type)));
         ok = false;
       }
-      if (ok) add_entry(entries, seen, out_, std::move(entry));
-      skip_ws();
-      if (peek() == ',') {
-        advance();
-        continue;
-      }
-      if (!expect('}', "',' or '}' after a test result")) return false;
-      return finish();
-    }
-  }
-
- private:
-  bool finish() {
-    skip_ws();
-    if (pos_ < text_.size()) {
-      error_here("unexpected text after the closing '}'");
-      return false;
-    }
-    return true;
-  }
-
-  // A result: "PASS" or {"result": "PASS", "t_s": 1.5}. `ok` turns false on a semantic error.
-  bool read_value(ResultEntry& entry, bool& ok) {
-    if (peek() == '"') return read_result_word(entry, ok);
-    if (peek() != '{') {
-      error_here(
-          "expected a result (\"PASS\", \"FAIL\" or \"UNKNOWN\") or an object "
-          "{\"result\": …, \"t_s\": …}");
-      return false;
-    }
-    advance();
-    bool have_result = false;
-    const auto [open_line, open_column] = position();
-    skip_ws();
-    if (peek() != '}') {
-      while (true) {
-        skip_ws();
-        const auto [line, column] = position();
-        std::string key;
-        if (!read_string(key, "\"result\" or \"t_s\"")) return false;
-        skip_ws();
-        if (!expect(':', "':' after the key")) return false;
-        skip_ws();
-        if (key == "result") {
-          if (have_result) {
-            out_.error(line, column, "\"result\" is given twice");
-            ok = false;
-          }
-          have_result = true;
-          if (!read_result_word(entry, ok)) return false;
-        } else if (key == "t_s") {
-          const auto [nline, ncolumn] = position();
-          const std::size_t start = pos_;
-          while (pos_ < text_.size() &&
-                 std::string_view("+-.0123456789eE").find(text_[pos_]) != std::string_view::npos)
-            advance();
-          const auto value = parse_number(text_.substr(start, pos_ - start));
-          if (!value) {
-            out_.error(nline, ncolumn, "expected a finite number of seconds for \"t_s\"");
-            if (pos_ == start) return false;
-            ok = false;
-          } else {
-            entry.t_s = value;
-          }
-        } else {
-          out_.error(line, column, fmt::format("unknown key '{}'", printable(key)),
-                     core::did_you_mean(key, std::array<std::string, 2>{"result", "t_s"}));
-          return false;
-        }
-        skip_ws();
-        if (peek() == ',') {
-          advance();
-          continue;
-        }
-        break;
-      }
-    }
-    if (!expect('}', "',' or '}' in the result object")) return false;
-    if (!have_result) {
-      out_.error(open_line, open_column > 1 ? open_column - 1 : 1,
-                 "the result object has no \"result\"");
+    } else {
+      out.error(line, column, fmt::format("unknown key '{}'", printable(key)),
+                core::did_you_mean(key, kResultKeys));
       ok = false;
     }
-    return true;
   }
+  if (!have_result) {
+    out.error(v.line, v.column, "the result object has no \"result\"");
+    ok = false;
+  }
+  return ok;
+}
 
-  bool read_result_word(ResultEntry& entry, bool& ok) {
-    const auto [line, column] = position();
-    std::string word;
-    if (!read_string(word, "a result in double quotes")) return false;
-    if (const auto r = parse_test_result(word)) {
-      entry.result = *r;
-    } else {
-      out_.error(
-          line, column,
-          fmt::format("'{}' is not a result (expected PASS, FAIL or UNKNOWN)", printable(word)),
-          result_hint(word));
+void parse_json(std::string_view text, Collector& out, std::vector<ResultEntry>& entries) {
+  auto root = core::parse_located_json(text, out.file());
+  if (!root) {
+    out.diagnostics().append(root.error().details);
+    return;
+  }
+  if (!root->is_object()) {
+    out.error(root->line, root->column,
+              fmt::format("expected an object of test results, found {}",
+                          core::json_type_name(root->type)));
+    return;
+  }
+  std::map<std::string, std::size_t> seen;
+  for (std::size_t k = 0; k < root->keys.size(); ++k) {
+    const auto [line, column] = root->key_positions[k];
+    ResultEntry entry;
+    entry.test_id = root->keys[k];
+    entry.where = out.at(line, column);
+    bool ok = read_json_result(root->values[k], out, entry);
+    if (entry.test_id.empty()) {
+      out.error(line, column, "empty test id");
       ok = false;
     }
-    return true;
+    if (ok) add_entry(entries, seen, out, std::move(entry));
   }
-
-  bool read_string(std::string& out, std::string_view what) {
-    if (peek() != '"') {
-      error_here(fmt::format("expected {}", what));
-      return false;
-    }
-    advance();
-    while (true) {
-      if (pos_ >= text_.size()) {
-        error_here("unterminated string");
-        return false;
-      }
-      const char c = text_[pos_];
-      if (c == '"') {
-        advance();
-        return true;
-      }
-      if (static_cast<unsigned char>(c) < 0x20) {
-        error_here("control character in a string (escape it)");
-        return false;
-      }
-      if (c != '\\') {
-        out += c;
-        advance();
-        continue;
-      }
-      advance();
-      if (pos_ >= text_.size()) {
-        error_here("unterminated string");
-        return false;
-      }
-      const char e = text_[pos_];
-      switch (e) {
-        case '"': out += '"'; break;
-        case '\\': out += '\\'; break;
-        case '/': out += '/'; break;
-        case 'b': out += '\b'; break;
-        case 'f': out += '\f'; break;
-        case 'n': out += '\n'; break;
-        case 'r': out += '\r'; break;
-        case 't': out += '\t'; break;
-        case 'u': {
-          unsigned cp = 0;
-          if (!read_hex4(cp)) return false;
-          if (cp >= 0xD800 && cp <= 0xDBFF) {
-            unsigned low = 0;
-            if (pos_ + 1 >= text_.size() || text_[pos_ + 1] != '\\' || pos_ + 2 >= text_.size() ||
-                text_[pos_ + 2] != 'u') {
-              error_here("a high surrogate must be followed by a low one");
-              return false;
-            }
-            advance();
-            advance();
-            if (!read_hex4(low)) return false;
-            if (low < 0xDC00 || low > 0xDFFF) {
-              error_here("invalid low surrogate");
-              return false;
-            }
-            cp = 0x10000 + ((cp - 0xD800) << 10) + (low - 0xDC00);
-          } else if (cp >= 0xDC00 && cp <= 0xDFFF) {
-            error_here("a low surrogate without a high one");
-            return false;
-          }
-          append_utf8(out, cp);
-          break;
-        }
-        default:
-          error_here(fmt::format("invalid escape '\\{}'", printable(std::string_view(&e, 1))));
-          return false;
-      }
-      advance();
-    }
-  }
-
-  // Reads the 4 hex digits after "\u"; leaves pos_ on the last digit.
-  bool read_hex4(unsigned& cp) {
-    for (int k = 0; k < 4; ++k) {
-      advance();
-      if (pos_ >= text_.size()) {
-        error_here("unterminated \\u escape");
-        return false;
-      }
-      const char h = text_[pos_];
-      unsigned digit = 0;
-      if (h >= '0' && h <= '9')
-        digit = static_cast<unsigned>(h - '0');
-      else if (h >= 'a' && h <= 'f')
-        digit = static_cast<unsigned>(h - 'a' + 10);
-      else if (h >= 'A' && h <= 'F')
-        digit = static_cast<unsigned>(h - 'A' + 10);
-      else {
-        error_here("expected 4 hex digits after \\u");
-        return false;
-      }
-      cp = cp * 16 + digit;
-    }
-    return true;
-  }
-
-  static void append_utf8(std::string& out, unsigned cp) {
-    if (cp < 0x80) {
-      out += static_cast<char>(cp);
-    } else if (cp < 0x800) {
-      out += static_cast<char>(0xC0 | (cp >> 6));
-      out += static_cast<char>(0x80 | (cp & 0x3F));
-    } else if (cp < 0x10000) {
-      out += static_cast<char>(0xE0 | (cp >> 12));
-      out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-      out += static_cast<char>(0x80 | (cp & 0x3F));
-    } else {
-      out += static_cast<char>(0xF0 | (cp >> 18));
-      out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
-      out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
-      out += static_cast<char>(0x80 | (cp & 0x3F));
-    }
-  }
-
-  bool expect(char c, std::string_view what) {
-    if (peek() != c) {
-      error_here(fmt::format("expected {}", what));
-      return false;
-    }
-    advance();
-    return true;
-  }
-  void error_here(std::string message) {
-    std::string found = pos_ >= text_.size()
-                            ? std::string("end of input")
-                            : fmt::format("'{}'", printable(text_.substr(pos_, 1)));
-    out_.error(line_, column_, fmt::format("{}, found {}", message, found));
-  }
-  char peek() const { return pos_ < text_.size() ? text_[pos_] : '\0'; }
-  void advance() {
-    if (pos_ >= text_.size()) return;
-    if (text_[pos_] == '\n') {
-      ++line_;
-      column_ = 1;
-    } else {
-      ++column_;
-    }
-    ++pos_;
-  }
-  void skip_ws() {
-    while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t' ||
-                                   text_[pos_] == '\n' || text_[pos_] == '\r'))
-      advance();
-  }
-  std::pair<std::uint32_t, std::uint32_t> position() const { return {line_, column_}; }
-
-  std::string_view text_;
-  Collector& out_;
-  std::size_t pos_ = 0;
-  std::uint32_t line_ = 1;
-  std::uint32_t column_ = 1;
-};
+}
 
 // ---- CSV ---------------------------------------------------------------------------------------
 
@@ -495,7 +301,7 @@ core::Result<std::vector<ResultEntry>> parse_results(std::string_view text,
          (text[first] == ' ' || text[first] == '\t' || text[first] == '\n' || text[first] == '\r'))
     ++first;
   if (first < text.size() && text[first] == '{') {
-    JsonReader(text, out).parse(entries);
+    parse_json(text, out, entries);
   } else {
     parse_csv(text, out, entries);
   }

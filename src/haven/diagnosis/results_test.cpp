@@ -76,6 +76,37 @@ TEST(Results, JsonRejectsWhatIsNotAFlatObject) {
   }
 }
 
+TEST(Results, JsonSemanticProblemsAreAllReportedAtTheirPlace) {
+  const auto r = parse_results(
+      "{\"T1\": {\"result\": \"PASS\", \"result\": \"FAIL\"},\n"
+      " \"T2\": {\"result\": \"PASS\", \"t_s\": \"soon\"},\n"
+      " \"T3\": [\"PASS\"], \"T4\": {\"reslt\": \"PASS\"}}",
+      "r.json");
+  ASSERT_FALSE(r.has_value());
+  const auto& items = r.error().details.items();
+  ASSERT_EQ(items.size(), 5u) << r.error().details.format_all();
+  EXPECT_EQ(items[0].location.line, 1u);
+  EXPECT_EQ(items[0].location.column, 27u);
+  EXPECT_THAT(items[0].message, HasSubstr("\"result\" is given twice"));
+  EXPECT_EQ(items[1].location.line, 2u);
+  EXPECT_THAT(items[1].message, HasSubstr("seconds for \"t_s\", found a string"));
+  EXPECT_EQ(items[2].location.line, 3u);
+  EXPECT_EQ(items[2].location.column, 8u);
+  EXPECT_THAT(items[2].message, HasSubstr("found an array"));
+  EXPECT_THAT(items[3].message, HasSubstr("unknown key 'reslt'"));
+  EXPECT_THAT(items[3].hint, HasSubstr("result"));
+  EXPECT_THAT(items[4].message, HasSubstr("no \"result\""));
+}
+
+TEST(Results, JsonThatIsNotAnObjectSaysWhatItIs) {
+  const auto r = parse_results("  {} ", "r.json");
+  ASSERT_TRUE(r.has_value());
+  // '{' tells JSON; anything else is read as CSV (and a JSON array is not a test id).
+  const auto bad = parse_results("{\"T1\": true}", "r.json");
+  ASSERT_FALSE(bad.has_value());
+  EXPECT_THAT(bad.error().details.items()[0].message, HasSubstr("found a boolean"));
+}
+
 TEST(Results, CsvWithHeaderCommentsAndTimes) {
   const auto r = parse_results(
       "# from the monitor\r\ntest,result,t_s\r\n T1 , FAIL, 3.25\r\n\r\nT2,PASS\n", "r.csv");

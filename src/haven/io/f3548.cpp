@@ -6,15 +6,15 @@
 
 #include <fmt/format.h>
 
+#include "haven/core/located_json.hpp"
 #include "haven/io/detail/common.hpp"
-#include "haven/io/detail/json.hpp"
 #include "haven/io/time.hpp"
 #include "haven/io/world_formats.hpp"
 
 namespace haven::io {
 
-using detail::JsonReader;
-using detail::JsonValue;
+using core::JsonReader;
+using core::JsonValue;
 
 namespace {
 
@@ -170,7 +170,7 @@ class F3548Reader {
 }  // namespace
 
 core::Result<world::WorldData> read_f3548(std::string_view text, const std::string& file) {
-  auto root = detail::parse_json(text, file);
+  auto root = core::parse_located_json(text, file);
   if (!root) return std::unexpected(root.error());
   core::Diagnostics diags;
   world::WorldData out;

@@ -6,15 +6,15 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "haven/core/located_json.hpp"
 #include "haven/io/detail/common.hpp"
-#include "haven/io/detail/json.hpp"
 #include "haven/io/time.hpp"
 #include "haven/io/world_formats.hpp"
 
 namespace haven::io {
 
-using detail::JsonReader;
-using detail::JsonValue;
+using core::JsonReader;
+using core::JsonValue;
 
 namespace {
 
@@ -62,8 +62,8 @@ class GeoJsonReader {
     }
     for (const auto& c : v.items) {
       if (!c.is_number()) {
-        r_.error(c,
-                 fmt::format("a coordinate must be a number, got {}", detail::type_name(c.type)));
+        r_.error(
+            c, fmt::format("a coordinate must be a number, got {}", core::json_type_name(c.type)));
         return std::nullopt;
       }
     }
@@ -482,7 +482,7 @@ std::string ref_name(core::AltitudeReference r) {
 }  // namespace
 
 core::Result<world::WorldData> read_geojson(std::string_view text, const std::string& file) {
-  auto root = detail::parse_json(text, file);
+  auto root = core::parse_located_json(text, file);
   if (!root) return std::unexpected(root.error());
   core::Diagnostics diags;
   world::WorldData out;

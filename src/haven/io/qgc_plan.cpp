@@ -7,14 +7,14 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "haven/core/located_json.hpp"
 #include "haven/io/detail/common.hpp"
-#include "haven/io/detail/json.hpp"
 #include "haven/io/world_formats.hpp"
 
 namespace haven::io {
 
-using detail::JsonReader;
-using detail::JsonValue;
+using core::JsonReader;
+using core::JsonValue;
 using world::WaypointCommand;
 
 namespace {
@@ -326,7 +326,7 @@ class PlanReader {
 }  // namespace
 
 core::Result<world::WorldData> read_qgc_plan(std::string_view text, const std::string& file) {
-  auto root = detail::parse_json(text, file);
+  auto root = core::parse_located_json(text, file);
   if (!root) return std::unexpected(root.error());
   core::Diagnostics diags;
   world::WorldData out;

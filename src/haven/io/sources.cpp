@@ -2,7 +2,7 @@
 #include <fmt/format.h>
 
 #include "haven/core/file.hpp"
-#include "haven/io/detail/json.hpp"
+#include "haven/core/located_json.hpp"
 #include "haven/io/world_formats.hpp"
 
 namespace haven::io {
@@ -41,13 +41,13 @@ core::Result<SourceKind> detect_kind(const std::filesystem::path& path, std::str
   if (trimmed.substr(0, 8) == "QGC WPL ") return SourceKind::wpl;
   const auto first = trimmed.find_first_not_of(" \t\r\n");
   if (first != std::string_view::npos && (trimmed[first] == '{' || trimmed[first] == '[')) {
-    auto root = detail::parse_json(trimmed, file);
+    auto root = core::parse_located_json(trimmed, file);
     if (!root) return std::unexpected(root.error());
-    const detail::JsonValue* v = &*root;
+    const core::JsonValue* v = &*root;
     if (v->is_array() && !v->items.empty()) v = &v->items.front();
     if (v->is_object()) {
-      const detail::JsonValue* type = v->find("type");
-      const detail::JsonValue* file_type = v->find("fileType");
+      const core::JsonValue* type = v->find("type");
+      const core::JsonValue* file_type = v->find("fileType");
       if (file_type && file_type->is_string() && file_type->string == "Plan")
         return SourceKind::qgc_plan;
       if (type && type->is_string() &&

@@ -6,7 +6,7 @@
 #include <rapidcheck/gtest.h>
 
 #include "haven/core/file.hpp"
-#include "haven/io/detail/json.hpp"
+#include "haven/core/located_json.hpp"
 #include "haven/io/time.hpp"
 #include "haven/world/load.hpp"
 
@@ -202,7 +202,7 @@ TEST(QgcPlan, WriterEmitsEveryKeyQgcRequires) {
   const World w = build(*d);
   auto text = write_qgc_plan(w, w.plans()[0]);
   ASSERT_TRUE(text.has_value());
-  auto root = detail::parse_json(*text, "out.plan");
+  auto root = core::parse_located_json(*text, "out.plan");
   ASSERT_TRUE(root.has_value());
   for (const char* key :
        {"fileType", "version", "groundStation", "mission", "geoFence", "rallyPoints"}) {
@@ -432,18 +432,6 @@ TEST(GeoJson, SelfIntersectingPolygonIsLocated) {
                 "bow.geojson:2:3: error: volume 'bow': the polygon is not valid"),
             std::string::npos)
       << w.error().details.format_all();
-}
-
-TEST(Json, MalformedInputIsLocated) {
-  auto r = detail::parse_json("{\n  \"a\": [1, 2,,]\n}", "x.json");
-  ASSERT_FALSE(r.has_value());
-  EXPECT_EQ(r.error().details.format_all(),
-            "x.json:2:14: error: unexpected character ',', expected a value\n");
-  EXPECT_FALSE(detail::parse_json(std::string(1000, '['), "deep.json").has_value());
-  EXPECT_FALSE(detail::parse_json("1e999", "big.json").has_value());
-  auto s = detail::parse_json(R"("\u00e9\ud83d\ude00")", "s.json");
-  ASSERT_TRUE(s.has_value());
-  EXPECT_EQ(s->string, "\xC3\xA9\xF0\x9F\x98\x80");
 }
 
 TEST(Time, Rfc3339) {

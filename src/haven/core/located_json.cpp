@@ -1,11 +1,11 @@
-#include "haven/io/detail/json.hpp"
+#include "haven/core/located_json.hpp"
 
 #include <charconv>
 #include <cmath>
 
 #include <fmt/format.h>
 
-namespace haven::io::detail {
+namespace haven::core {
 
 const JsonValue* JsonValue::find(std::string_view key) const {
   for (std::size_t i = 0; i < keys.size(); ++i) {
@@ -14,7 +14,7 @@ const JsonValue* JsonValue::find(std::string_view key) const {
   return nullptr;
 }
 
-std::string_view type_name(JsonValue::Type type) {
+std::string_view json_type_name(JsonValue::Type type) {
   switch (type) {
     case JsonValue::Type::null: return "null";
     case JsonValue::Type::boolean: return "a boolean";
@@ -147,6 +147,7 @@ class Parser {
         problem("expected a key in double quotes");
         return false;
       }
+      const JsonValue::Position key_at{line_, col_};
       std::string key;
       if (!string(key)) return false;
       skip_ws();
@@ -157,12 +158,9 @@ class Parser {
       advance();
       JsonValue v;
       if (!value(v, depth + 1)) return false;
-      bool seen = false;
-      for (const auto& k : out.keys) seen = seen || k == key;
-      if (!seen) {
-        out.keys.push_back(std::move(key));
-        out.values.push_back(std::move(v));
-      }
+      out.keys.push_back(std::move(key));
+      out.key_positions.push_back(key_at);
+      out.values.push_back(std::move(v));
       skip_ws();
       if (pos_ < text_.size() && text_[pos_] == ',') {
         advance();
@@ -366,7 +364,7 @@ class Parser {
 
 }  // namespace
 
-core::Result<JsonValue> parse_json(std::string_view text, const std::string& file) {
+core::Result<JsonValue> parse_located_json(std::string_view text, const std::string& file) {
   return Parser(text, file).run();
 }
 
@@ -376,11 +374,24 @@ void JsonReader::error(const JsonValue& where, std::string message, std::string 
 
 const JsonValue* JsonReader::member(const JsonValue& obj, std::string_view key, bool required) {
   if (!obj.is_object()) {
-    error(obj, fmt::format("expected an object, got {}", type_name(obj.type)));
+    error(obj, fmt::format("expected an object, got {}", json_type_name(obj.type)));
     return nullptr;
   }
   const JsonValue* v = obj.find(key);
   if (!v && required) error(obj, fmt::format("missing required key \"{}\"", key));
+  // A second value for the same key is ambiguous (RFC 8259 leaves it to the reader): refused,
+  // not silently dropped.
+  std::optional<JsonValue::Position> first;
+  for (std::size_t i = 0; i < obj.keys.size(); ++i) {
+    if (obj.keys[i] != key) continue;
+    const auto at = obj.key_positions[i];
+    if (first)
+      diags_.error({file_, at.line, at.column},
+                   fmt::format("key \"{}\" is given twice (first at line {}, column {})", key,
+                               first->line, first->column));
+    else
+      first = at;
+  }
   return v;
 }
 
@@ -388,7 +399,7 @@ const JsonValue* JsonReader::object(const JsonValue& obj, std::string_view key, 
   const JsonValue* v = member(obj, key, required);
   if (!v) return nullptr;
   if (!v->is_object()) {
-    error(*v, fmt::format("\"{}\" must be an object, got {}", key, type_name(v->type)));
+    error(*v, fmt::format("\"{}\" must be an object, got {}", key, json_type_name(v->type)));
     return nullptr;
   }
   return v;
@@ -398,7 +409,7 @@ const JsonValue* JsonReader::array(const JsonValue& obj, std::string_view key, b
   const JsonValue* v = member(obj, key, required);
   if (!v) return nullptr;
   if (!v->is_array()) {
-    error(*v, fmt::format("\"{}\" must be an array, got {}", key, type_name(v->type)));
+    error(*v, fmt::format("\"{}\" must be an array, got {}", key, json_type_name(v->type)));
     return nullptr;
   }
   return v;
@@ -409,7 +420,7 @@ std::optional<double> JsonReader::number(const JsonValue& obj, std::string_view 
   const JsonValue* v = member(obj, key, required);
   if (!v) return std::nullopt;
   if (!v->is_number()) {
-    error(*v, fmt::format("\"{}\" must be a number, got {}", key, type_name(v->type)));
+    error(*v, fmt::format("\"{}\" must be a number, got {}", key, json_type_name(v->type)));
     return std::nullopt;
   }
   return v->number;
@@ -420,7 +431,7 @@ std::optional<std::string> JsonReader::string(const JsonValue& obj, std::string_
   const JsonValue* v = member(obj, key, required);
   if (!v) return std::nullopt;
   if (!v->is_string()) {
-    error(*v, fmt::format("\"{}\" must be a string, got {}", key, type_name(v->type)));
+    error(*v, fmt::format("\"{}\" must be a string, got {}", key, json_type_name(v->type)));
     return std::nullopt;
   }
   return v->string;
@@ -430,7 +441,7 @@ std::optional<bool> JsonReader::boolean(const JsonValue& obj, std::string_view k
   const JsonValue* v = member(obj, key, required);
   if (!v) return std::nullopt;
   if (!v->is_bool()) {
-    error(*v, fmt::format("\"{}\" must be true or false, got {}", key, type_name(v->type)));
+    error(*v, fmt::format("\"{}\" must be true or false, got {}", key, json_type_name(v->type)));
     return std::nullopt;
   }
   return v->boolean;
@@ -440,8 +451,8 @@ std::optional<double> JsonReader::as_number(const JsonValue& v, std::string_view
                                             bool null_is_nan) {
   if (v.is_number()) return v.number;
   if (v.is_null() && null_is_nan) return std::nan("");
-  error(v, fmt::format("{} must be a number, got {}", what, type_name(v.type)));
+  error(v, fmt::format("{} must be a number, got {}", what, json_type_name(v.type)));
   return std::nullopt;
 }
 
-}  // namespace haven::io::detail
+}  // namespace haven::core

@@ -1,7 +1,10 @@
 #pragma once
-// A small JSON reader that keeps the line and column of every value, so that the importers can
-// say where a problem is (nlohmann::json does not keep positions). RFC 8259; duplicate keys keep
-// the first; nesting deeper than 256 is refused (no stack exhaustion on hostile input).
+// A small JSON reader that keeps the line and column of every value and key, so that readers at
+// the edges can say where a problem is (nlohmann::json does not keep positions). RFC 8259;
+// nesting deeper than 256 is refused (no stack exhaustion on hostile input). Every member of an
+// object is kept, duplicates too, in file order: `find` answers the first, and a reader that
+// must refuse duplicates sees them (core/json.hpp is the reader for documents that need no
+// positions).
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -12,7 +15,7 @@
 #include "haven/core/diagnostic.hpp"
 #include "haven/core/error.hpp"
 
-namespace haven::io::detail {
+namespace haven::core {
 
 struct JsonValue {
   enum class Type { null, boolean, number, string, array, object };
@@ -21,9 +24,14 @@ struct JsonValue {
   double number = 0.0;
   std::string string;
   std::vector<JsonValue> items;  // array
-  // Object members in file order: keys[i] → values[i] (two vectors, because a vector of
-  // pair<string, JsonValue> needs JsonValue complete here).
+  // Object members in file order: keys[i] at key_positions[i] → values[i] (parallel vectors,
+  // because a vector of pair<string, JsonValue> needs JsonValue complete here).
+  struct Position {
+    std::uint32_t line = 0;
+    std::uint32_t column = 0;
+  };
   std::vector<std::string> keys;
+  std::vector<Position> key_positions;
   std::vector<JsonValue> values;
   std::uint32_t line = 0;
   std::uint32_t column = 0;
@@ -37,10 +45,10 @@ struct JsonValue {
   const JsonValue* find(std::string_view key) const;
 };
 
-std::string_view type_name(JsonValue::Type type);
+std::string_view json_type_name(JsonValue::Type type);
 
 // ErrorKind::parse with one located diagnostic on malformed input.
-core::Result<JsonValue> parse_json(std::string_view text, const std::string& file);
+core::Result<JsonValue> parse_located_json(std::string_view text, const std::string& file);
 
 // Typed access that records what is wrong, with the place, into `diags`.
 class JsonReader {
@@ -67,4 +75,4 @@ class JsonReader {
   core::Diagnostics& diags_;
 };
 
-}  // namespace haven::io::detail
+}  // namespace haven::core
