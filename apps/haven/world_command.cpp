@@ -35,15 +35,6 @@ core::Error usage(std::string message) {
   return core::Error{core::ErrorKind::usage, std::move(message), {}};
 }
 
-bool is_database(const std::filesystem::path& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return false;
-  char magic[16] = {};
-  const std::size_t n = std::fread(magic, 1, sizeof magic, f);
-  std::fclose(f);
-  return n == 16 && std::string_view(magic, 16) == std::string_view("SQLite format 3\0", 16);
-}
-
 // An existing database (show/export/query must not create one by accident).
 core::Result<world::Database> open_existing(const std::string& path) {
   std::error_code ec;
@@ -70,16 +61,7 @@ int run_import(const Options& o) {
   core::Diagnostics problems;
   std::optional<core::ErrorKind> worst;
   for (const auto& file : o.files) {
-    core::Result<world::WorldData> data;
-    if (!kind && is_database(file)) {
-      auto source = world::Database::open(file);
-      if (source)
-        data = source->read();
-      else
-        data = std::unexpected(source.error());
-    } else {
-      data = io::read_world_file(file, kind);
-    }
+    core::Result<world::WorldData> data = io::read_world_source(file, kind);
     if (!data) {
       if (!worst || data.error().kind != core::ErrorKind::invalid) worst = data.error().kind;
       if (data.error().details.empty())

@@ -3,25 +3,9 @@
 
 #include "haven/core/file.hpp"
 #include "haven/io/world_formats.hpp"
-#include "haven/world/db.hpp"
 #include "haven/world/load.hpp"
 
 namespace haven::world {
-
-namespace {
-
-bool looks_like_database(const std::filesystem::path& path) {
-  const auto ext = path.extension().string();
-  if (ext == ".sqlite" || ext == ".sqlite3" || ext == ".db") return true;
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return false;
-  char magic[16] = {};
-  const std::size_t n = std::fread(magic, 1, sizeof magic, f);
-  std::fclose(f);
-  return n == 16 && std::string_view(magic, 16) == std::string_view("SQLite format 3\0", 16);
-}
-
-}  // namespace
 
 core::Result<World> load_world(const std::vector<std::filesystem::path>& sources) {
   WorldData all;
@@ -37,16 +21,7 @@ core::Result<World> load_world(const std::vector<std::filesystem::path>& sources
             core::ErrorKind::unreadable, fmt::format("{}: no such file", path.string()), {}};
       continue;
     }
-    core::Result<WorldData> data;
-    if (looks_like_database(path)) {
-      auto db = Database::open(path);
-      if (!db)
-        data = std::unexpected(db.error());
-      else
-        data = db->read();
-    } else {
-      data = io::read_world_file(path);
-    }
+    core::Result<WorldData> data = io::read_world_source(path);
     if (!data) {
       if (!first) first = data.error();
       if (data.error().details.empty())

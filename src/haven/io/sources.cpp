@@ -1,9 +1,12 @@
 // Which format a source file is, and reading one file into WorldData.
+#include <cstdio>
+
 #include <fmt/format.h>
 
 #include "haven/core/file.hpp"
 #include "haven/core/located_json.hpp"
 #include "haven/io/world_formats.hpp"
+#include "haven/world/db.hpp"
 
 namespace haven::io {
 
@@ -29,9 +32,13 @@ std::optional<SourceKind> parse_source_kind(std::string_view text) {
   return std::nullopt;
 }
 
+namespace {
+constexpr std::string_view kSqliteMagic("SQLite format 3\0", 16);
+}  // namespace
+
 core::Result<SourceKind> detect_kind(const std::filesystem::path& path, std::string_view content) {
   const std::string file = path.string();
-  if (content.substr(0, 16) == std::string_view("SQLite format 3\0", 16)) return SourceKind::sqlite;
+  if (content.substr(0, kSqliteMagic.size()) == kSqliteMagic) return SourceKind::sqlite;
   if ((content.size() == 1201u * 1201u * 2u || content.size() == 3601u * 3601u * 2u) &&
       world::parse_srtm_name(path.filename().string())) {
     return SourceKind::srtm;
@@ -102,6 +109,27 @@ core::Result<world::WorldData> read_world_file(const std::filesystem::path& path
                         fmt::format("{}: is a database, not a source file", file));
   }
   return core::fail(core::ErrorKind::internal, "unknown source kind");
+}
+
+bool is_database_file(const std::filesystem::path& path) {
+  const auto ext = path.extension().string();
+  if (ext == ".sqlite" || ext == ".sqlite3" || ext == ".db") return true;
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  char magic[16] = {};
+  const std::size_t n = std::fread(magic, 1, sizeof magic, f);
+  std::fclose(f);
+  return std::string_view(magic, n) == kSqliteMagic;
+}
+
+core::Result<world::WorldData> read_world_source(const std::filesystem::path& path,
+                                                 std::optional<SourceKind> kind) {
+  if (kind ? *kind == SourceKind::sqlite : is_database_file(path)) {
+    auto db = world::Database::open(path);
+    if (!db) return std::unexpected(db.error());
+    return db->read();
+  }
+  return read_world_file(path, kind);
 }
 
 }  // namespace haven::io

@@ -37,6 +37,14 @@ core::Result<world::WorldData> read_srtm(std::span<const std::byte> bytes, const
 core::Result<world::WorldData> read_world_file(const std::filesystem::path& path,
                                                std::optional<SourceKind> kind = std::nullopt);
 
+// An on-board database: named `.sqlite`, `.sqlite3` or `.db`, or starting with SQLite's magic
+// header (only the first 16 bytes are read).
+bool is_database_file(const std::filesystem::path& path);
+// One world source: a database (told by is_database_file, unless `kind` names a file format) or
+// a source file as read_world_file.
+core::Result<world::WorldData> read_world_source(const std::filesystem::path& path,
+                                                 std::optional<SourceKind> kind = std::nullopt);
+
 // The whole world (settings, named waypoints, plans, sites, volumes, fences, obstacles; not the
 // terrain tiles) as one GeoJSON FeatureCollection that read_geojson reads back to the same world.
 std::string write_geojson(const world::World& world);

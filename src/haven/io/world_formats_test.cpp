@@ -1,13 +1,17 @@
 #include "haven/io/world_formats.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
+#include <unistd.h>
 
 #include "haven/core/file.hpp"
 #include "haven/core/located_json.hpp"
 #include "haven/io/time.hpp"
+#include "haven/world/db.hpp"
 #include "haven/world/load.hpp"
 
 namespace haven::io {
@@ -387,6 +391,38 @@ TEST(GeoJson, ReadsEveryKindAndBothWindings) {
   EXPECT_EQ(w.plans()[0].waypoints[0].position, (core::LatLon{37.414, -122.056}));  // by name
   EXPECT_TRUE(w.plans()[0].waypoints[0].has(world::tags::kAdAllowed));
   EXPECT_FALSE(w.plans()[0].allow_shortcuts);
+}
+
+TEST(Sources, ADatabaseIsToldByItsHeaderNotOnlyByItsName) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("haven-sources-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto db_path = dir / "onboard";  // no extension: only the header tells
+  const auto geojson_path = dir / "w.geojson";
+  {
+    auto d = read_geojson(kGeoJson, "w.geojson");
+    ASSERT_TRUE(d.has_value());
+    auto db = world::Database::open(db_path);
+    ASSERT_TRUE(db.has_value());
+    ASSERT_TRUE(db->import(*d).has_value());
+    std::FILE* f = std::fopen(geojson_path.c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    std::fputs(kGeoJson, f);
+    std::fclose(f);
+  }
+  EXPECT_TRUE(is_database_file(db_path));
+  EXPECT_FALSE(is_database_file(geojson_path));
+  EXPECT_TRUE(is_database_file(dir / "missing.sqlite"));  // by name
+  EXPECT_FALSE(is_database_file(dir / "missing"));
+  const auto from_db = read_world_source(db_path);
+  const auto from_file = read_world_source(geojson_path);
+  ASSERT_TRUE(from_db.has_value()) << from_db.error().message;
+  ASSERT_TRUE(from_file.has_value()) << from_file.error().details.format_all();
+  EXPECT_EQ(from_db->volumes.size(), from_file->volumes.size());
+  EXPECT_EQ(from_db->sites.size(), from_file->sites.size());
+  // A format named on the command line wins over the header.
+  EXPECT_FALSE(read_world_source(db_path, SourceKind::geojson).has_value());
+  std::filesystem::remove_all(dir);
 }
 
 TEST(GeoJson, ReadWriteReadGivesTheSameWorld) {
