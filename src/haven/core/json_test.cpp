@@ -36,5 +36,16 @@ TEST(Json, OffsetToLineAndColumn) {
   EXPECT_EQ(loc.column, 2u);
 }
 
+TEST(Json, AKeyGivenTwiceIsRefusedAtItsSecondPlace) {
+  auto j = parse_json_document("{\"a\": 1,\n \"b\": {\"c\": 2, \"c\": 3},\n \"a\": 4}", "x.json");
+  ASSERT_FALSE(j);
+  EXPECT_EQ(j.error().kind, ErrorKind::parse);
+  EXPECT_EQ(j.error().details.format_all(),
+            "x.json:3:2: error: key \"a\" is given twice (first at line 1, column 2)\n"
+            "x.json:2:16: error: key \"c\" is given twice (first at line 2, column 8)\n");
+  // Equal keys in different objects are not duplicates.
+  EXPECT_TRUE(parse_json_document(R"([{"a": 1}, {"a": 2, "b": {"a": 3}}])", "x.json"));
+}
+
 }  // namespace
 }  // namespace haven::core
