@@ -447,6 +447,20 @@ std::optional<bool> JsonReader::boolean(const JsonValue& obj, std::string_view k
   return v->boolean;
 }
 
+std::optional<std::vector<std::string>> JsonReader::strings(const JsonValue& obj,
+                                                            std::string_view key, bool required) {
+  const JsonValue* v = array(obj, key, required);
+  if (!v) return std::nullopt;
+  std::vector<std::string> out;
+  for (const auto& item : v->items) {
+    if (item.is_string())
+      out.push_back(item.string);
+    else
+      error(item, fmt::format("\"{}\" must hold strings, got {}", key, json_type_name(item.type)));
+  }
+  return out;
+}
+
 std::optional<double> JsonReader::as_number(const JsonValue& v, std::string_view what,
                                             bool null_is_nan) {
   if (v.is_number()) return v.number;

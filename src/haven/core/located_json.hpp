@@ -65,6 +65,9 @@ class JsonReader {
   std::optional<double> number(const JsonValue& object, std::string_view key, bool required);
   std::optional<std::string> string(const JsonValue& object, std::string_view key, bool required);
   std::optional<bool> boolean(const JsonValue& object, std::string_view key, bool required);
+  // An array of strings (each other item is an error at its place and left out).
+  std::optional<std::vector<std::string>> strings(const JsonValue& object, std::string_view key,
+                                                  bool required);
   // A number value itself (null → NaN when `null_is_nan`).
   std::optional<double> as_number(const JsonValue& v, std::string_view what,
                                   bool null_is_nan = false);

@@ -65,5 +65,19 @@ TEST(LocatedJson, ReaderReportsMissingKeysAndWrongTypesAtTheirPlace) {
   EXPECT_THAT(all, HasSubstr("x.json:1:1: error: missing required key \"missing\""));
 }
 
+TEST(LocatedJson, StringListsKeepTheStringsAndLocateTheRest) {
+  auto r = parse_located_json(R"({"tags": ["survey", 3, "no_skip", null]})", "x.json");
+  ASSERT_TRUE(r.has_value());
+  Diagnostics diags;
+  JsonReader reader("x.json", diags);
+  const auto tags = reader.strings(*r, "tags", false);
+  ASSERT_TRUE(tags.has_value());
+  EXPECT_EQ(*tags, (std::vector<std::string>{"survey", "no_skip"}));
+  EXPECT_EQ(diags.format_all(),
+            "x.json:1:21: error: \"tags\" must hold strings, got a number\n"
+            "x.json:1:35: error: \"tags\" must hold strings, got null\n");
+  EXPECT_FALSE(reader.strings(*r, "missing", false).has_value());
+}
+
 }  // namespace
 }  // namespace haven::core

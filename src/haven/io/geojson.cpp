@@ -378,14 +378,7 @@ class GeoJsonReader {
             r_.error(*d.find("command"), fmt::format("unknown command \"{}\"", *v),
                      "expected waypoint, takeoff, land or loiter_time");
         }
-        if (const JsonValue* tags = r_.array(d, "tags", false)) {
-          for (const auto& t : tags->items) {
-            if (t.is_string())
-              w.tags.insert(t.string);
-            else
-              r_.error(t, "tags must be strings");
-          }
-        }
+        if (auto tags = r_.strings(d, "tags", false)) w.tags.insert(tags->begin(), tags->end());
       }
       plan.waypoints.push_back(std::move(w));
     }

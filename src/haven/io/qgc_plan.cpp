@@ -217,14 +217,7 @@ class PlanReader {
       if (auto n = r_.string(*ext, "name", false)) w.name = *n;
       if (auto v = r_.number(*ext, "value", false)) w.value = *v;
       if (auto s = r_.number(*ext, "speed_mps", false)) w.speed_mps = *s;
-      if (const JsonValue* tags = r_.array(*ext, "tags", false)) {
-        for (const auto& t : tags->items) {
-          if (t.is_string())
-            w.tags.insert(t.string);
-          else
-            r_.error(t, "tags must be strings");
-        }
-      }
+      if (auto tags = r_.strings(*ext, "tags", false)) w.tags.insert(tags->begin(), tags->end());
     }
     plan.waypoints.push_back(std::move(w));
   }
