@@ -2,6 +2,7 @@
 // Monitor throughput in formula-steps per second: 1, 10 and 100 random formulas of depth 1-5
 // with intervals up to 1,000 steps, over a 1,000,000-step trace; and the engine memory per
 // formula (docs/performance/monitor.md). Deterministic: fixed seeds.
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <new>
@@ -94,13 +95,21 @@ struct Bits {
   }
 };
 
-void run_steps(benchmark::State& state, bool one_million, bool bind = false) {
+// Rows per Monitor::step_block call in the batch benchmarks: the engine's own block.
+constexpr std::size_t kBlockRows = 64;
+
+// `block` = 0: one step() per row (the live path); else step_block() over `block` rows at a
+// time. Either way the rows are generated in the timed loop, the same way.
+void run_steps(benchmark::State& state, bool one_million, bool bind = false,
+               std::size_t block = 0) {
   const int formulas = static_cast<int>(state.range(0));
   const int depth = static_cast<int>(state.range(1));
   Monitor mon = make_monitor(formulas, depth, bind);
   std::size_t records = 0;
   Bits bits;
   std::vector<Sample> row(kInputs);
+  std::vector<Sample> rows(std::max<std::size_t>(block, 1) * kInputs);
+  std::size_t filled = 0;
   std::int64_t steps = 0;
   std::size_t verdicts = 0;
   const std::int64_t per_iteration = one_million ? 1'000'000 : 1;
@@ -113,7 +122,15 @@ void run_steps(benchmark::State& state, bool one_million, bool bind = false) {
       for (int j = 0; j < kInputs; ++j)
         if (((r >> (4 * j)) & 7u) == 0) row[j].value = row[j].value != 0 ? 0 : 1;
       for (auto& x : row) x.status = Status::ok;
-      mon.step(row);
+      if (block == 0) {
+        mon.step(row);
+      } else {
+        std::copy(row.begin(), row.end(),
+                  rows.begin() + static_cast<std::ptrdiff_t>(filled * kInputs));
+        if (++filled < block && s + 1 < per_iteration) continue;
+        mon.step_block(std::span<const Sample>(rows.data(), filled * kInputs), filled);
+        filled = 0;
+      }
       verdicts += mon.verdicts().size();
       records += mon.test_records().size();
     }
@@ -135,6 +152,10 @@ void run_steps(benchmark::State& state, bool one_million, bool bind = false) {
 void BM_MonitorStep(benchmark::State& state) { run_steps(state, false); }
 void BM_MonitorTrace1M(benchmark::State& state) { run_steps(state, true); }
 void BM_MonitorTrace1MBoundTests(benchmark::State& state) { run_steps(state, true, true); }
+void BM_MonitorTrace1MBlock(benchmark::State& state) { run_steps(state, true, false, kBlockRows); }
+void BM_MonitorTrace1MBlockBoundTests(benchmark::State& state) {
+  run_steps(state, true, true, kBlockRows);
+}
 
 BENCHMARK(BM_MonitorStep)->ArgsProduct({{1, 10, 100}, {1, 2, 3, 4, 5}});
 BENCHMARK(BM_MonitorTrace1M)
@@ -143,6 +164,15 @@ BENCHMARK(BM_MonitorTrace1M)
     ->Unit(benchmark::kMillisecond);
 // The same with every formula bound to a test: verdicts become test records each step.
 BENCHMARK(BM_MonitorTrace1MBoundTests)
+    ->ArgsProduct({{1, 10}, {1, 3}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+// The batch path: the same traces through step_block().
+BENCHMARK(BM_MonitorTrace1MBlock)
+    ->ArgsProduct({{1, 10, 100}, {1, 3, 5}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MonitorTrace1MBlockBoundTests)
     ->ArgsProduct({{1, 10}, {1, 3}})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);

@@ -156,11 +156,36 @@ struct TNode {
   std::int64_t horizon = 0;
   std::int64_t need = 2;    // positions the parents may still read behind `done`
   std::size_t ring_at = 0;  // offset of the ring in the arena
+  // Not synchronous: `done` after each step of the current block, minus the block's first step
+  // (kBlock entries of Impl::done_at); what a parent at that step may read. Synchronous: null,
+  // such a node has emitted t + 1 verdicts after the block's step t.
+  std::int32_t* done_at = nullptr;
 
   std::uint8_t get(std::int64_t j) const { return static_cast<std::uint8_t>(buf[j & mask]); }
   void push(std::uint8_t v) {
     buf[done & mask] = static_cast<Truth>(v);
     ++done;
+  }
+};
+
+// Steps per block (Monitor::step_block splits longer runs; step() is a block of one). Every ring
+// holds kBlock more verdicts than its readers look back, because a child runs through the whole
+// block before its parents read it; 64 steps amortise the per-node, per-block work (dispatch,
+// loading the node's state) to a fraction of a cycle a step.
+constexpr std::int64_t kBlock = 64;
+
+// How a kernel reads one child during a block.
+struct Reader {
+  const Truth* buf = nullptr;
+  std::int64_t mask = 0;
+  const std::int32_t* done_at = nullptr;  // the child's TNode::done_at
+  std::uint32_t how = kAsIs;
+  std::uint8_t at(std::int64_t j) const {
+    return through(how, static_cast<std::uint8_t>(buf[j & mask]));
+  }
+  // Verdicts the child had emitted by the end of step base + t, all a parent may see then.
+  std::int64_t avail(std::int64_t base, std::int64_t t) const {
+    return base + (done_at != nullptr ? done_at[t] : t + 1);
   }
 };
 
@@ -228,6 +253,8 @@ struct Monitor::Impl {
     std::uint32_t begin = 0, end = 0;  // tnodes[begin, end) all have op
   };
   std::vector<Run> runs;
+  std::uint32_t atom_count = 0;       // tnodes[0, atom_count) are the atoms
+  std::vector<std::int32_t> done_at;  // every TNode::done_at, one arena
   std::map<const Expr*, TRef> tmemo;
 
   std::vector<std::uint32_t> formula_top;
@@ -467,6 +494,7 @@ struct Monitor::Impl {
       if (runs.empty() || runs.back().op != tnodes[i].op) runs.push_back({tnodes[i].op, i, i});
       runs.back().end = i + 1;
     }
+    atom_count = !runs.empty() && runs.front().op == TOp::atom ? runs.front().end : 0;
   }
 
   // Each node keeps as many of its verdicts as its readers may still look at. At the start of
@@ -478,6 +506,8 @@ struct Monitor::Impl {
   //  * H and S (its q) read lo behind their own pending step: d = horizon + lo;
   //  * the boolean connectives read at their own pending step: d = horizon;
   //  * the caller reads every verdict a formula emits in the step it is emitted: d = horizon.
+  // A block runs each child through all its steps before the parent reads any (advance_block):
+  // kBlock entries more.
   void size_buffers() {
     auto at_least = [&](std::uint32_t node, std::int64_t need) {
       tnodes[node].need = std::max(tnodes[node].need, need);
@@ -510,13 +540,24 @@ struct Monitor::Impl {
     }
     std::size_t total = 0;
     for (TNode& n : tnodes) {
-      const auto cap = std::bit_ceil(static_cast<std::uint64_t>(std::max<std::int64_t>(n.need, 2)));
+      const auto cap =
+          std::bit_ceil(static_cast<std::uint64_t>(std::max<std::int64_t>(n.need, 2) + kBlock));
       n.ring_at = total;
       n.mask = static_cast<std::int64_t>(cap - 1);
       total += cap;
     }
     ring.assign(total, Truth::unknown);
-    for (TNode& n : tnodes) n.buf = ring.data() + n.ring_at;
+    std::size_t lagging = 0;
+    for (const TNode& n : tnodes) lagging += is_sync(n.op) ? 0 : 1;
+    done_at.assign(lagging * static_cast<std::size_t>(kBlock), 0);
+    std::size_t next = 0;
+    for (TNode& n : tnodes) {
+      n.buf = ring.data() + n.ring_at;
+      if (!is_sync(n.op)) {
+        n.done_at = done_at.data() + next;
+        next += static_cast<std::size_t>(kBlock);
+      }
+    }
   }
 
   // ---- one step
@@ -612,67 +653,116 @@ struct Monitor::Impl {
     }
   }
 
-  std::uint8_t read(const TNode& c, std::uint32_t how, std::int64_t j) const {
-    return through(how, c.get(j));
+  Reader reader(std::uint32_t node, std::uint32_t how) const {
+    const TNode& c = tnodes[node];
+    return {c.buf, c.mask, c.done_at, how};
   }
 
-  // One step of every node, children before parents: one dispatch per run of equal operators
-  // (see order_nodes), then a tight loop over that run.
-  // kAtEnd: the trace ended after step k; whatever is still open is decided unknown
-  // (synchronous nodes have nothing open).
+  // ---- a block of steps
+  //
+  // A block runs in three stages. (1) Step by step, the inputs, the value layer and the atoms
+  // (staleness and filters are sequential, and there are few of them), and what the test slots
+  // take from the value layer. (2) Node by node in topological order, each temporal node over
+  // the whole block: its state stays in registers, its children's verdicts are read in order,
+  // and it is dispatched once per block, not once per step. A node at step k sees only what its
+  // children had emitted by the end of step k (Reader::avail), so it decides exactly what and
+  // when a step-at-a-time run decides. (3) Step by step, the verdicts each step decided, into
+  // verdicts() and the test results.
+
+  // Stage 1 for step `now`.
+  void front_step(std::span<const Sample> raw, std::int64_t now) {
+    k = now;
+    update_inputs(raw);
+    eval_values();
+    for (std::uint32_t i = 0; i < atom_count; ++i)
+      tnodes[i].push(static_cast<std::uint8_t>(truth_of(vals[tnodes[i].c0])));
+    slot_inputs();
+  }
+
+  // Stage 2 for steps [base, base + count). kAtEnd: the trace ended after step base (count 1);
+  // whatever is still open is decided unknown (synchronous nodes have nothing open).
   template <bool kAtEnd>
-  void advance_all() {
+  void advance_block(std::int64_t base, std::int64_t count) {
     for (const Run& run : runs) {
-      TNode* const first = tnodes.data() + run.begin;
-      TNode* const last = tnodes.data() + run.end;
-      auto each = [&](auto&& kernel) {
-        for (TNode* n = first; n != last; ++n) kernel(*n);
+      // One dispatch per run of equal operators (order_nodes), then node after node, each over
+      // the whole block. kSync: the run's nodes are synchronous (no done_at to keep).
+      auto each = [&]<bool kSync>(auto&& kernel) {
+        for (std::uint32_t i = run.begin; i != run.end; ++i) {
+          TNode& n = tnodes[i];
+          const Reader a = reader(n.c0, n.read0);
+          const Reader b = reader(n.c1, n.read1);  // unary: node 0, never read
+          for (std::int64_t t = 0; t < count; ++t) {
+            kernel(n, a, b, base + t, t);
+            if constexpr (!kSync) n.done_at[t] = static_cast<std::int32_t>(n.done - base);
+          }
+        }
       };
+      auto sync = [&](auto&& kernel) {
+        if (!kAtEnd) each.template operator()<true>(kernel);
+      };
+      auto lagging = [&](auto&& kernel) { each.template operator()<false>(kernel); };
+      using R = const Reader&;
+      using I = std::int64_t;
       switch (run.op) {
-        case TOp::atom:
-          if (!kAtEnd)
-            each([&](TNode& n) { n.push(static_cast<std::uint8_t>(truth_of(vals[n.c0]))); });
-          break;
+        case TOp::atom: break;  // stage 1 pushed them
         case TOp::and_sync:
-          if (!kAtEnd)
-            each([&](TNode& n) {
-              n.push(and_bytes(read(tnodes[n.c0], n.read0, k), read(tnodes[n.c1], n.read1, k)));
-            });
+          sync([](TNode& n, R a, R b, I k, I) { n.push(and_bytes(a.at(k), b.at(k))); });
           break;
         case TOp::xor_sync:
-          if (!kAtEnd)
-            each([&](TNode& n) {
-              n.push(xor_bytes(read(tnodes[n.c0], n.read0, k), read(tnodes[n.c1], n.read1, k)));
-            });
+          sync([](TNode& n, R a, R b, I k, I) { n.push(xor_bytes(a.at(k), b.at(k))); });
           break;
         case TOp::historically_sync:
-          if (!kAtEnd) each([&](TNode& n) { step_historically_sync(n); });
+          sync([](TNode& n, R a, R, I k, I) { historically_sync(n, a, k); });
           break;
         case TOp::since_sync:
-          if (!kAtEnd) each([&](TNode& n) { step_since_sync(n); });
+          sync([](TNode& n, R a, R b, I k, I) { since_sync(n, a, b, k); });
           break;
         case TOp::and_op:
-          each([&](TNode& n) { advance_lagging<and_bytes, kNo, kUnknown>(n); });
+          lagging([base](TNode& n, R a, R b, I k, I t) {
+            advance_lagging<and_bytes, kNo, kUnknown>(n, a, a.avail(base, t), b, b.avail(base, t),
+                                                      k);
+          });
           break;
         case TOp::xor_op:
-          each([&](TNode& n) { advance_lagging<xor_bytes, kUnknown, kNo>(n); });
+          lagging([base](TNode& n, R a, R b, I k, I t) {
+            advance_lagging<xor_bytes, kUnknown, kNo>(n, a, a.avail(base, t), b, b.avail(base, t),
+                                                      k);
+          });
           break;
-        case TOp::always: each([&](TNode& n) { advance_always<kAtEnd>(n); }); break;
-        case TOp::until: each([&](TNode& n) { advance_until<kAtEnd>(n); }); break;
-        case TOp::historically: each([&](TNode& n) { advance_historically(n); }); break;
-        case TOp::since: each([&](TNode& n) { advance_since(n); }); break;
+        case TOp::always:
+          lagging([base](TNode& n, R a, R, I k, I t) {
+            advance_always<kAtEnd>(n, a, a.avail(base, t), k);
+          });
+          break;
+        case TOp::until:
+          lagging([base](TNode& n, R a, R b, I k, I t) {
+            advance_until<kAtEnd>(n, a, a.avail(base, t), b, b.avail(base, t), k);
+          });
+          break;
+        case TOp::historically:
+          lagging([base](TNode& n, R a, R, I k, I t) {
+            advance_historically(n, a, a.avail(base, t), k);
+          });
+          break;
+        case TOp::since:
+          lagging([base](TNode& n, R a, R b, I k, I t) {
+            advance_since(n, a, a.avail(base, t), b, b.avail(base, t), k);
+          });
+          break;
       }
     }
   }
+
+  // The kernels: one step k of one node, given what each child had emitted by then (pa, pb).
 
   // H[lo,hi] over a synchronous child, in O(1) a step (R2U2's last-time counters): s0 / s1 are
   // the last positions of a false / unknown child verdict. The window [k - hi, k - lo] is false
   // if it holds the last false, else unknown if it holds the last unknown, else true — also
   // when it is empty (k < lo), since no position is then recorded.
-  void step_historically_sync(TNode& n) {
+  static void historically_sync(TNode& n, const Reader& c, std::int64_t k) {
     const std::int64_t newest = k - n.lo;  // the child verdict entering the window
     if (newest >= 0) {
-      const std::uint8_t v = read(tnodes[n.c0], n.read0, newest);
+      const std::uint8_t v = c.at(newest);
       n.s0 = v == kNo ? newest : n.s0;
       n.s1 = v == kUnknown ? newest : n.s1;
     }
@@ -685,13 +775,13 @@ struct Monitor::Impl {
   // false (up to k - lo). True iff the last q-true is in the window and not before the last
   // p-not-true; false iff the last q-not-false is before the window or before the last p-false;
   // else unknown. An empty window (k < lo) has no q position: false.
-  void step_since_sync(TNode& n) {
-    const std::uint8_t pv = read(tnodes[n.c0], n.read0, k);
+  static void since_sync(TNode& n, const Reader& p, const Reader& q, std::int64_t k) {
+    const std::uint8_t pv = p.at(k);
     n.s0 = pv == kNo ? k : n.s0;
     n.s1 = pv != kYes ? k : n.s1;
     const std::int64_t newest = k - n.lo;
     if (newest >= 0) {
-      const std::uint8_t qv = read(tnodes[n.c1], n.read1, newest);
+      const std::uint8_t qv = q.at(newest);
       n.s2 = qv == kYes ? newest : n.s2;
       n.s3 = qv != kNo ? newest : n.s3;
     }
@@ -705,14 +795,13 @@ struct Monitor::Impl {
   // that it never looks decisive.
   template <std::uint8_t (*Combine)(std::uint8_t, std::uint8_t), std::uint8_t kDecisive,
             std::uint8_t kMissing>
-  void advance_lagging(TNode& n) {
-    const TNode& a = tnodes[n.c0];
-    const TNode& b = tnodes[n.c1];
+  static void advance_lagging(TNode& n, const Reader& a, std::int64_t pa, const Reader& b,
+                              std::int64_t pb, std::int64_t k) {
     while (n.done <= k) {
       const std::int64_t i = n.done;
-      const bool ka = i < a.done, kb = i < b.done;
-      const std::uint8_t va = ka ? read(a, n.read0, i) : kMissing;
-      const std::uint8_t vb = kb ? read(b, n.read1, i) : kMissing;
+      const bool ka = i < pa, kb = i < pb;
+      const std::uint8_t va = ka ? a.at(i) : kMissing;
+      const std::uint8_t vb = kb ? b.at(i) : kMissing;
       if (ka && kb) {
         n.push(Combine(va, vb));
       } else if (va == kDecisive || vb == kDecisive) {
@@ -728,10 +817,9 @@ struct Monitor::Impl {
   // pending step up to r - lo at once; otherwise step r - hi is decided when r completes its
   // window.
   template <bool kAtEnd>
-  void advance_always(TNode& n) {
-    const TNode& c = tnodes[n.c0];
-    for (std::int64_t r = n.r0; r < c.done; ++r) {
-      const std::uint8_t v = read(c, n.read0, r);
+  static void advance_always(TNode& n, const Reader& c, std::int64_t pc, std::int64_t k) {
+    for (std::int64_t r = n.r0; r < pc; ++r) {
+      const std::uint8_t v = c.at(r);
       if (v == kNo) {
         n.s0 = r;
         while (n.done <= r - n.lo) n.push(kNo);
@@ -743,7 +831,7 @@ struct Monitor::Impl {
         n.push(n.s0 >= from ? kNo : (n.s1 >= from ? kUnknown : kYes));
       }
     }
-    n.r0 = c.done;
+    n.r0 = pc;
     if (kAtEnd)
       while (n.done <= k) n.push(kUnknown);
   }
@@ -753,23 +841,19 @@ struct Monitor::Impl {
   // (s3). Each pointer only moves forward, so every operand value is scanned a bounded number
   // of times.
   template <bool kAtEnd>
-  void advance_until(TNode& n) {
-    const TNode& p = tnodes[n.c0];
-    const TNode& q = tnodes[n.c1];
-    auto pv = [&](std::int64_t j) { return read(p, n.read0, j); };
-    auto qv = [&](std::int64_t j) { return read(q, n.read1, j); };
-    const std::int64_t P = p.done, Q = q.done;
+  static void advance_until(TNode& n, const Reader& p, std::int64_t P, const Reader& q,
+                            std::int64_t Q, std::int64_t k) {
     while (n.done <= k) {
       const std::int64_t i = n.done;
       const std::int64_t x = i + n.lo, hi = i + n.hi;
       n.r0 = std::max(n.r0, x);
-      while (n.r0 < P && pv(n.r0) != kNo) ++n.r0;
+      while (n.r0 < P && p.at(n.r0) != kNo) ++n.r0;
       n.r1 = std::max(n.r1, x);
-      while (n.r1 < P && pv(n.r1) == kYes) ++n.r1;
+      while (n.r1 < P && p.at(n.r1) == kYes) ++n.r1;
       n.s2 = std::max(n.s2, x);
-      while (n.s2 < Q && qv(n.s2) != kYes) ++n.s2;
+      while (n.s2 < Q && q.at(n.s2) != kYes) ++n.s2;
       n.s3 = std::max(n.s3, x);
-      while (n.s3 < Q && qv(n.s3) == kNo) ++n.s3;
+      while (n.s3 < Q && q.at(n.s3) == kNo) ++n.s3;
       // Decided true: a known q-true with p known true before it. Decided false: q known false
       // up to the first known p-false (or hi). Decided unknown: some term is at least unknown
       // whatever the missing values are, and none can become true.
@@ -791,8 +875,7 @@ struct Monitor::Impl {
 
   // H[lo,hi] (O through negated reads) over a child that may lag. r0: next child position to
   // read (never beyond i - lo); s0: last position read that was false; s1: last unknown.
-  void advance_historically(TNode& n) {
-    const TNode& c = tnodes[n.c0];
+  static void advance_historically(TNode& n, const Reader& c, std::int64_t pc, std::int64_t k) {
     while (n.done <= k) {
       const std::int64_t i = n.done;
       const std::int64_t last = i - n.lo;
@@ -801,8 +884,8 @@ struct Monitor::Impl {
         continue;
       }
       const std::int64_t first = std::max<std::int64_t>(0, i - n.hi);
-      while (n.r0 <= last && n.r0 < c.done) {
-        const std::uint8_t v = read(c, n.read0, n.r0);
+      while (n.r0 <= last && n.r0 < pc) {
+        const std::uint8_t v = c.at(n.r0);
         if (v == kNo) n.s0 = n.r0;
         if (v == kUnknown) n.s1 = n.r0;
         ++n.r0;
@@ -820,20 +903,19 @@ struct Monitor::Impl {
   // p S[lo,hi] q (T through negated reads) over children that may lag: some j in
   // [i-hi, i-lo] with q(j) and p on (j, i]. r0 reads p up to i, r1 reads q up to i - lo;
   // s0 last p false, s1 last p not true, s2 last q true, s3 last q not false.
-  void advance_since(TNode& n) {
-    const TNode& p = tnodes[n.c0];
-    const TNode& q = tnodes[n.c1];
+  static void advance_since(TNode& n, const Reader& p, std::int64_t P, const Reader& q,
+                            std::int64_t Q, std::int64_t k) {
     while (n.done <= k) {
       const std::int64_t i = n.done;
       const std::int64_t last = i - n.lo;
-      while (n.r0 <= i && n.r0 < p.done) {
-        const std::uint8_t v = read(p, n.read0, n.r0);
+      while (n.r0 <= i && n.r0 < P) {
+        const std::uint8_t v = p.at(n.r0);
         if (v == kNo) n.s0 = n.r0;
         if (v != kYes) n.s1 = n.r0;
         ++n.r0;
       }
-      while (n.r1 <= last && n.r1 < q.done) {
-        const std::uint8_t v = read(q, n.read1, n.r1);
+      while (n.r1 <= last && n.r1 < Q) {
+        const std::uint8_t v = q.at(n.r1);
         if (v == kYes) n.s2 = n.r1;
         if (v != kNo) n.s3 = n.r1;
         ++n.r1;
@@ -859,16 +941,40 @@ struct Monitor::Impl {
     }
   }
 
-  template <bool kAtEnd>
-  void run_step() {
-    advance_all<kAtEnd>();
-    for (std::size_t f = 0; f < formula_top.size(); ++f) {
-      const TNode& t = tnodes[formula_top[f]];
-      const std::uint32_t how = formula_read[f];
-      for (std::int64_t s = formula_reported[f]; s < t.done; ++s)
-        verdicts.push_back(
-            {static_cast<std::uint32_t>(f), s, static_cast<Truth>(through(how, t.get(s)))});
-      formula_reported[f] = t.done;
+  // Stage 3 for steps [base, base + count): the verdicts each step decided, in the order and
+  // with the decision step a step-at-a-time run reports them; then the test results. at_end:
+  // the verdicts finish() decides (base = the last step, count 1), stamped with steps().
+  void report_block(std::int64_t base, std::int64_t count, bool at_end) {
+    for (std::int64_t t = 0; t < count; ++t) {
+      const std::int64_t decided = base + t + (at_end ? 1 : 0);
+      const std::size_t first = verdicts.size();
+      for (std::size_t f = 0; f < formula_top.size(); ++f) {
+        const TNode& top = tnodes[formula_top[f]];
+        const std::uint32_t how = formula_read[f];
+        const std::int64_t done = base + (top.done_at != nullptr ? top.done_at[t] : t + 1);
+        for (std::int64_t s = formula_reported[f]; s < done; ++s)
+          verdicts.push_back({.formula = static_cast<std::uint32_t>(f),
+                              .truth = static_cast<Truth>(through(how, top.get(s))),
+                              .step = s,
+                              .decided = decided});
+        formula_reported[f] = done;
+      }
+      slot_verdicts(first, base + t + 1, decided);
+    }
+  }
+
+  // Runs `count` steps; row t is rows[t * stride, (t + 1) * stride).
+  void run_steps(const Sample* rows, std::size_t stride, std::int64_t count) {
+    for (std::int64_t from = 0; from < count; from += kBlock) {
+      const std::int64_t n = std::min(kBlock, count - from);
+      const std::int64_t base = k;
+      for (std::int64_t t = 0; t < n; ++t)
+        front_step(
+            std::span<const Sample>(rows + static_cast<std::size_t>(from + t) * stride, stride),
+            base + t);
+      k = base + n;
+      advance_block<false>(base, n);
+      report_block(base, n, false);
     }
   }
 
@@ -884,22 +990,27 @@ struct Monitor::Impl {
     slot.ready.push_back(r);
   }
 
-  void update_tests(bool at_end) {
-    if (!at_end) {
-      for (Slot& slot : slots) {
-        const bool enabled =
-            slot.enable < 0 || truth_of(vals[static_cast<std::size_t>(slot.enable)]) == Truth::yes;
-        if (!slot.bound) {
-          add_result(slot, TestResult::unknown);
-        } else if (slot.kind != SourceKind::formula) {
-          add_result(slot, enabled ? from_lc(vals[slot.source]) : TestResult::unknown);
-        } else {
-          slot.enable_pending.push_back(enabled ? 1 : 0);
-        }
+  // What the test slots take from this step's value layer: the result of a limit-check test,
+  // the enable of a formula test (kept until the formula's verdict for this step comes).
+  void slot_inputs() {
+    for (Slot& slot : slots) {
+      const bool enabled =
+          slot.enable < 0 || truth_of(vals[static_cast<std::size_t>(slot.enable)]) == Truth::yes;
+      if (!slot.bound) {
+        add_result(slot, TestResult::unknown);
+      } else if (slot.kind != SourceKind::formula) {
+        add_result(slot, enabled ? from_lc(vals[slot.source]) : TestResult::unknown);
+      } else {
+        slot.enable_pending.push_back(enabled ? 1 : 0);
       }
     }
-    for (const FormulaVerdict& v : verdicts) {
-      if (!formulas_bound) break;
+  }
+
+  // Turns verdicts[first, end) into results of the tests bound to them, then hands out the
+  // records of steps before `upto` that are complete, stamped `decided`.
+  void slot_verdicts(std::size_t first, std::int64_t upto, std::int64_t decided) {
+    for (std::size_t vi = first; formulas_bound && vi < verdicts.size(); ++vi) {
+      const FormulaVerdict& v = verdicts[vi];
       for (const std::uint32_t si : formula_slots[v.formula]) {  // the tests bound to it
         Slot& slot = slots[si];
         const bool enabled = slot.enable_pending.front() != 0;
@@ -911,12 +1022,13 @@ struct Monitor::Impl {
         add_result(slot, r);
       }
     }
-    while (next_record < k) {
+    while (next_record < upto) {
       bool complete = true;
       for (const Slot& slot : slots) complete = complete && !slot.ready.empty();
       if (!complete) break;
       TestRecord rec;
       rec.step = next_record++;
+      rec.decided = decided;
       if (!spare_results.empty()) {  // the storage of a record handed out before: no allocation
         rec.results = std::move(spare_results.back());
         spare_results.pop_back();
@@ -1073,11 +1185,17 @@ void Monitor::step(std::span<const Sample> inputs) {
   assert(!m.finished);
   m.verdicts.clear();
   m.recycle_records();
-  m.update_inputs(inputs);
-  m.eval_values();
-  m.run_step<false>();
-  ++m.k;
-  m.update_tests(false);
+  m.run_steps(inputs.data(), inputs.size(), 1);
+}
+
+void Monitor::step_block(std::span<const Sample> rows, std::size_t count) {
+  Impl& m = *impl_;
+  assert(!m.finished);
+  assert(count == 0 || rows.size() % count == 0);
+  m.verdicts.clear();
+  m.recycle_records();
+  if (count == 0) return;
+  m.run_steps(rows.data(), rows.size() / count, static_cast<std::int64_t>(count));
 }
 
 void Monitor::finish() {
@@ -1086,12 +1204,10 @@ void Monitor::finish() {
   m.recycle_records();
   if (m.finished) return;
   m.finished = true;
-  if (m.k > 0) {
-    --m.k;  // advance as of the last step, deciding what is open
-    m.run_step<true>();
-    ++m.k;
+  if (m.k > 0) {  // a block of one at the last step, deciding what is open
+    m.advance_block<true>(m.k - 1, 1);
+    m.report_block(m.k - 1, 1, true);
   }
-  m.update_tests(true);
 }
 
 std::int64_t Monitor::steps() const { return impl_->k; }
@@ -1120,6 +1236,7 @@ std::size_t Monitor::formula_memory_bytes(std::size_t formula) const {
     seen[i] = true;
     const TNode& n = m.tnodes[i];
     bytes += sizeof(TNode) + static_cast<std::size_t>(n.mask + 1);
+    if (n.done_at != nullptr) bytes += static_cast<std::size_t>(kBlock) * sizeof(std::int32_t);
     if (n.op == TOp::atom) {
       bytes += sizeof(VNode);
       continue;

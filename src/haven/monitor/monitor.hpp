@@ -33,8 +33,10 @@ namespace haven::monitor {
 
 struct FormulaVerdict {
   std::uint32_t formula = 0;  // index into Spec::formulas
-  std::int64_t step = 0;
   Truth truth = Truth::unknown;
+  std::int64_t step = 0;
+  // The step that decided it: the step() whose verdicts() reports it (finish(): steps()).
+  std::int64_t decided = 0;
 };
 
 enum class TestResult : std::uint8_t { pass, fail, unknown };
@@ -42,6 +44,7 @@ std::string_view to_string(TestResult r);  // "PASS" / "FAIL" / "UNKNOWN"
 
 struct TestRecord {
   std::int64_t step = 0;
+  std::int64_t decided = 0;         // the step that completed it, as FormulaVerdict::decided
   std::vector<TestResult> results;  // one per Monitor::test_ids()
 };
 
@@ -64,14 +67,22 @@ class Monitor {
   // One step: inputs[j] is this step's sample of spec input j (ok = a new value, error = a
   // NaN, stale = nothing arrived this step; the held value is used until its staleness limit).
   void step(std::span<const Sample> inputs);
+  // `count` steps at once, for recorded traces: rows holds count rows of rows.size() / count
+  // samples each, in step order. Exactly as count calls of step(): verdicts() and
+  // test_records() then hold everything those calls would have reported, in the same order,
+  // with the same `decided` steps (so the caller sees when each verdict was decided, though it
+  // learns of it only after the block). Faster per step than step(): the engine evaluates each
+  // operator over many steps in one loop. Costs O(count) for the reported verdicts and records;
+  // the engine's own memory does not depend on count.
+  void step_block(std::span<const Sample> rows, std::size_t count);
   // Ends the trace. No step() may follow.
   void finish();
 
   std::int64_t steps() const;
-  // What the last step() or finish() decided.
+  // What the last step(), step_block() or finish() decided.
   const std::vector<FormulaVerdict>& verdicts() const;
   const std::vector<TestRecord>& test_records() const;
-  // The current step's limit-check states.
+  // The limit-check states of the last step taken (after step_block(): its last row).
   LcState watchpoint_state(std::size_t i) const;
   LcState actionpoint_state(std::size_t i) const;
 

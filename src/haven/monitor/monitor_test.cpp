@@ -10,9 +10,11 @@
 //    before its verdict for step i - 1. Moment k < n is "after step k", moment n is "at the end".
 #include "haven/monitor/monitor.hpp"
 
+#include <cmath>
 #include <functional>
 #include <map>
 #include <optional>
+#include <tuple>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -42,22 +44,49 @@ Spec parse_ok(const std::string& text) {
   return spec ? *spec : Spec{};
 }
 
-// Runs the engine; returns per formula the verdicts with the moment they came out.
-std::vector<std::vector<Emitted>> run_engine(const Spec& spec, const std::vector<Row>& trace) {
+// All rows [from, from + n) of a trace, one after the other, as Monitor::step_block takes them.
+std::vector<Sample> rows_of(const std::vector<Row>& trace, std::size_t from, std::size_t n) {
+  std::vector<Sample> rows;
+  for (std::size_t i = from; i < from + n; ++i)
+    rows.insert(rows.end(), trace[i].begin(), trace[i].end());
+  return rows;
+}
+
+// Runs the engine; returns per formula the verdicts with the moment they came out: the step
+// that decided them (FormulaVerdict::decided), which step() by step must be the step whose
+// verdicts() reports them. With `blocks`, the trace goes through step_block() in blocks of these
+// sizes (cycled, each at least 1), and the moments must come out the same.
+std::vector<std::vector<Emitted>> run_engine(const Spec& spec, const std::vector<Row>& trace,
+                                             const std::vector<std::size_t>& blocks = {}) {
   auto mon = Monitor::create(spec);
   EXPECT_TRUE(mon.has_value());
   std::vector<std::vector<Emitted>> out(spec.formulas.size());
   std::int64_t moment = 0;
+  bool moments_ok = true;
   auto collect = [&] {
-    for (const auto& v : mon->verdicts()) out[v.formula].push_back({v.step, v.truth, moment});
+    for (const auto& v : mon->verdicts()) {
+      out[v.formula].push_back({v.step, v.truth, v.decided});
+      moments_ok = moments_ok && (!blocks.empty() || v.decided == moment);
+    }
   };
-  for (const Row& row : trace) {
-    mon->step(row);
-    collect();
-    ++moment;
+  if (blocks.empty()) {
+    for (const Row& row : trace) {
+      mon->step(row);
+      collect();
+      ++moment;
+    }
+  } else {
+    for (std::size_t at = 0, b = 0; at < trace.size(); ++b) {
+      const std::size_t n = std::min(blocks[b % blocks.size()], trace.size() - at);
+      mon->step_block(rows_of(trace, at, n), n);
+      collect();
+      at += n;
+    }
+    moment = static_cast<std::int64_t>(trace.size());
   }
   mon->finish();
   collect();
+  EXPECT_TRUE(moments_ok) << "a verdict's decided step is not the step that reported it";
   return out;
 }
 
@@ -255,20 +284,38 @@ std::vector<Row> gen_trace(int inputs) {
   return trace;
 }
 
+// Block sizes for step_block: 1, sizes that do not divide the trace, and some longer than the
+// engine's own block of 64 steps.
+std::vector<std::size_t> gen_blocks() {
+  const int count = *rc::gen::inRange(1, 4);
+  std::vector<std::size_t> blocks;
+  for (int i = 0; i < count; ++i) {
+    const int kind = *rc::gen::inRange(0, 3);
+    blocks.push_back(kind == 0   ? 1
+                     : kind == 1 ? *rc::gen::inRange<std::size_t>(2, 20)
+                                 : *rc::gen::inRange<std::size_t>(60, 150));
+  }
+  return blocks;
+}
+
 RC_GTEST_PROP(MonitorSemantics, MatchesTheNaiveReferenceOnRandomFormulasAndTraces, ()) {
   const std::string formula = gen_formula(*rc::gen::inRange(1, 4));
   const Spec spec = parse_ok("INPUT\n  p, q, r: bool;\nFTSPEC\n  f: " + formula + ";\n");
   RC_ASSERT(spec.formulas.size() == 1u);
   const auto trace = gen_trace(3);
+  const auto blocks = gen_blocks();
   const auto engine = run_engine(spec, trace);
+  const auto batch = run_engine(spec, trace, blocks);
   const auto reference = run_reference(spec.formulas[0], trace);
-  if (engine[0] != reference) {
+  if (engine[0] != reference || batch[0] != reference) {
     std::string rows;
     for (const auto& row : trace) {
       for (const auto& c : row) rows += c.status != Status::ok ? "-" : (c.value != 0 ? "1" : "0");
       rows += " ";
     }
-    RC_FAIL(fmt::format("formula {}\ntrace (pqr per step) {}", formula, rows));
+    RC_FAIL(fmt::format("formula {}\ntrace (pqr per step) {}\nstep path {}, batch path {}", formula,
+                        rows, engine[0] == reference ? "ok" : "differs",
+                        batch[0] == reference ? "ok" : "differs"));
   }
 }
 
@@ -304,7 +351,8 @@ std::string gen_fast_path_formula(int depth, bool past_only) {
 }
 
 std::vector<Row> gen_long_trace(int inputs) {
-  const int n = *rc::gen::inRange(30, 80);
+  // longer than the rings, which hold a block of 64 steps more than their readers look back
+  const int n = *rc::gen::inRange(130, 300);
   // runs of equal values, as in a recorded trace, with now and then a missing sample
   const int flip_one_in = *rc::gen::inRange(1, 4);
   std::vector<Row> trace;
@@ -320,18 +368,23 @@ std::vector<Row> gen_long_trace(int inputs) {
   return trace;
 }
 
-void check_against_reference(const std::string& formula, const std::vector<Row>& trace) {
+// step() by step, and step_block() over `blocks`.
+void check_against_reference(const std::string& formula, const std::vector<Row>& trace,
+                             const std::vector<std::size_t>& blocks) {
   const Spec spec = parse_ok("INPUT\n  p, q, r: bool;\nFTSPEC\n  f: " + formula + ";\n");
   RC_ASSERT(spec.formulas.size() == 1u);
   const auto engine = run_engine(spec, trace);
+  const auto batch = run_engine(spec, trace, blocks);
   const auto reference = run_reference(spec.formulas[0], trace);
-  if (engine[0] != reference) {
+  if (engine[0] != reference || batch[0] != reference) {
     std::string rows;
     for (const auto& row : trace) {
       for (const auto& c : row) rows += c.status != Status::ok ? "-" : (c.value != 0 ? "1" : "0");
       rows += " ";
     }
-    RC_FAIL(fmt::format("formula {}\ntrace (pqr per step) {}", formula, rows));
+    RC_FAIL(fmt::format("formula {}\ntrace (pqr per step) {}\nstep path {}, batch path {}", formula,
+                        rows, engine[0] == reference ? "ok" : "differs",
+                        batch[0] == reference ? "ok" : "differs"));
   }
 }
 
@@ -339,12 +392,12 @@ void check_against_reference(const std::string& formula, const std::vector<Row>&
 // is read after it was overwritten, which one trace may not provoke.
 RC_GTEST_PROP(MonitorSemantics, MatchesTheReferenceOnTracesLongerThanEveryRing, ()) {
   const std::string formula = gen_fast_path_formula(*rc::gen::inRange(1, 5), false);
-  for (int t = 0; t < 3; ++t) check_against_reference(formula, gen_long_trace(3));
+  for (int t = 0; t < 3; ++t) check_against_reference(formula, gen_long_trace(3), gen_blocks());
 }
 
 RC_GTEST_PROP(MonitorSemantics, PastTimeFormulasMatchTheReferenceOnLongTraces, ()) {
   const std::string formula = gen_fast_path_formula(*rc::gen::inRange(1, 6), true);
-  for (int t = 0; t < 2; ++t) check_against_reference(formula, gen_long_trace(3));
+  for (int t = 0; t < 2; ++t) check_against_reference(formula, gen_long_trace(3), gen_blocks());
 }
 
 // Every operator alone, including [0,0] and windows past the end of a short trace.
@@ -378,8 +431,9 @@ TEST(MonitorSemantics, EveryOperatorAloneMatchesTheReferenceExhaustivelyOnShortT
   }
 }
 
-// Every windowed operator alone on traces ten times longer than its window, so that each
-// verdict ring wraps: a ring sized one verdict short reads an overwritten verdict here.
+// Every windowed operator alone on traces longer than twice its rings (a ring holds its readers'
+// look-back and the engine's block of 64 steps), so that each verdict ring wraps: a ring sized
+// one verdict short reads an overwritten verdict here. Step by step and in blocks.
 TEST(MonitorSemantics, EveryOperatorAloneMatchesTheReferenceWhenItsRingsWrap) {
   const char* formulas[] = {"G[1,3] p",
                             "F[0,2] p",
@@ -399,7 +453,7 @@ TEST(MonitorSemantics, EveryOperatorAloneMatchesTheReferenceWhenItsRingsWrap) {
     const Spec spec = parse_ok(fmt::format("INPUT p, q: bool;\nFTSPEC {};\n", f));
     for (int t = 0; t < 40; ++t) {
       std::vector<Row> trace;
-      for (int i = 0; i < 40; ++i) {
+      for (int i = 0; i < 300; ++i) {
         Row row;
         for (int j = 0; j < 2; ++j) {
           const std::uint32_t v = next() % 7;  // mostly known, now and then missing
@@ -408,8 +462,9 @@ TEST(MonitorSemantics, EveryOperatorAloneMatchesTheReferenceWhenItsRingsWrap) {
         }
         trace.push_back(row);
       }
-      ASSERT_EQ(run_engine(spec, trace)[0], run_reference(spec.formulas[0], trace))
-          << f << " trace " << t;
+      const auto reference = run_reference(spec.formulas[0], trace);
+      ASSERT_EQ(run_engine(spec, trace)[0], reference) << f << " trace " << t;
+      ASSERT_EQ(run_engine(spec, trace, {7, 1, 64, 100, 13})[0], reference) << f << " trace " << t;
     }
   }
 }
@@ -615,6 +670,114 @@ TEST(MonitorTests, FormulaTestsWaitForTheVerdictAndHonourTheirEnable) {
   EXPECT_EQ(recs[1].results[0], TestResult::unknown);  // not enabled
   EXPECT_EQ(recs[2].results[0], TestResult::pass);     // witness at step 4
   EXPECT_EQ(recs[4].results[0], TestResult::pass);
+}
+
+// ---- the batch path (step_block) against the step path
+
+// Everything a run reports: the verdicts and the test records with the steps that decided them,
+// and the limit-check states after the last step of each call.
+struct Reported {
+  std::vector<std::tuple<std::uint32_t, std::int64_t, Truth, std::int64_t>> verdicts;
+  std::vector<std::tuple<std::int64_t, std::int64_t, std::vector<TestResult>>> records;
+  std::map<std::int64_t, std::vector<LcState>> lc;  // steps() → watchpoints, then actionpoints
+  friend bool operator==(const Reported&, const Reported&) = default;
+};
+
+// blocks empty: step() by step; else step_block() over blocks of these sizes (cycled).
+Reported run_reporting(const Spec& spec, const std::vector<Row>& trace,
+                       const std::vector<std::size_t>& blocks) {
+  auto mon = Monitor::create(spec);
+  EXPECT_TRUE(mon.has_value());
+  Reported out;
+  auto collect = [&](bool lc) {
+    for (const auto& v : mon->verdicts())
+      out.verdicts.emplace_back(v.formula, v.step, v.truth, v.decided);
+    for (const auto& r : mon->test_records())
+      out.records.emplace_back(r.step, r.decided, r.results);
+    if (!lc) return;
+    std::vector<LcState>& states = out.lc[mon->steps()];
+    for (std::size_t i = 0; i < spec.watchpoints.size(); ++i)
+      states.push_back(mon->watchpoint_state(i));
+    for (std::size_t i = 0; i < spec.actionpoints.size(); ++i)
+      states.push_back(mon->actionpoint_state(i));
+  };
+  for (std::size_t at = 0, b = 0; at < trace.size(); ++b) {
+    const std::size_t n =
+        blocks.empty() ? 1 : std::min(blocks[b % blocks.size()], trace.size() - at);
+    if (blocks.empty()) {
+      mon->step(trace[at]);
+    } else {
+      mon->step_block(rows_of(trace, at, n), n);
+    }
+    collect(true);
+    at += n;
+  }
+  mon->finish();
+  collect(false);
+  return out;
+}
+
+// p, q, r: bool, x: float; missing (stale) and NaN (error) samples now and then.
+std::vector<Row> gen_trace_with_errors() {
+  const int n = *rc::gen::inRange(0, 300);
+  std::vector<Row> trace;
+  Row row(4, Sample{0, Status::ok});
+  for (int i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < row.size(); ++j) {
+      if (*rc::gen::inRange(0, 3) != 0) continue;
+      const int v = *rc::gen::weightedElement<int>({{5, 0}, {5, 1}, {1, 2}, {1, 3}});
+      const double value = j == 3 ? *rc::gen::inRange(0, 10) / 10.0 : v;
+      row[j] = v == 2   ? Sample{0, Status::stale}
+               : v == 3 ? Sample{std::nan(""), Status::ok}
+                        : Sample{value, Status::ok};
+    }
+    trace.push_back(row);
+  }
+  return trace;
+}
+
+// The batch path reports exactly what the step path reports, when the step path reports it:
+// verdicts, test records (latching, enables, limit-check tests) and limit-check states, over
+// random formulas and traces with stale and erroneous inputs, blocks of 1, blocks that do not
+// divide the trace and blocks longer than the engine's own, finish() after a partial block.
+RC_GTEST_PROP(MonitorBatch, StepBlockReportsWhatStepReportsAndWhen, ()) {
+  const std::string f0 = gen_fast_path_formula(*rc::gen::inRange(1, 5), false);
+  const std::string f1 = gen_formula(*rc::gen::inRange(1, 4));
+  const Spec spec = parse_ok(
+      "INPUT p, q, r: bool; x: float stale 2;\n"
+      "WATCHPOINTS hot: x > 0.5; rising: rate(x) > 0;\n"
+      "ACTIONPOINTS alarm: hot && rising persist 2; either: hot || p;\n"
+      "FTSPEC\n  f0: " +
+      f0 + ";\n  f1: " + f1 +
+      ";\n  f2: G[0,3] (movavg(x, 3) > 0.4) || H[2] hot;\n  f3: p;\n"
+      "TESTS\n  t.f0: f0;\n  t.f1: f1 latch;\n  t.f2: f2 while q;\n  t.f3: f3 while hot;\n"
+      "  t.alarm: alarm latch;\n  t.hot: hot while r;\n  t.either: either;\n");
+  RC_ASSERT(spec.formulas.size() == 4u);
+  const auto trace = gen_trace_with_errors();
+  const auto blocks = gen_blocks();
+  const Reported step = run_reporting(spec, trace, {});
+  const Reported batch = run_reporting(spec, trace, blocks);
+  RC_ASSERT(step.verdicts == batch.verdicts);
+  RC_ASSERT(step.records == batch.records);
+  for (const auto& [steps, states] : batch.lc) RC_ASSERT(step.lc.at(steps) == states);
+}
+
+TEST(MonitorBatch, VerdictsOfABlockComeInStepOrderWithTheirDecisionSteps) {
+  const Spec spec = parse_ok("INPUT p: bool;\nFTSPEC g: G[0,5] p; f: F[0,5] p;\n");
+  std::vector<Row> trace(8, Row{{1, Status::ok}});
+  trace[2] = Row{{0, Status::ok}};
+  auto mon = Monitor::create(spec);
+  ASSERT_TRUE(mon.has_value());
+  mon->step_block(rows_of(trace, 0, 8), 8);
+  std::vector<std::tuple<std::uint32_t, std::int64_t, Truth, std::int64_t>> got;
+  for (const auto& v : mon->verdicts()) got.emplace_back(v.formula, v.step, v.truth, v.decided);
+  // f true at once wherever p is; g false for 0..2 when p fails at step 2; F's witness for step
+  // 2 is step 3
+  const std::vector<std::tuple<std::uint32_t, std::int64_t, Truth, std::int64_t>> want = {
+      {1, 0, Truth::yes, 0}, {1, 1, Truth::yes, 1}, {0, 0, Truth::no, 2},  {0, 1, Truth::no, 2},
+      {0, 2, Truth::no, 2},  {1, 2, Truth::yes, 3}, {1, 3, Truth::yes, 3}, {1, 4, Truth::yes, 4},
+      {1, 5, Truth::yes, 5}, {1, 6, Truth::yes, 6}, {1, 7, Truth::yes, 7}};
+  EXPECT_EQ(got, want);
 }
 
 TEST(MonitorMemory, StateDoesNotGrowWithTheTrace) {
