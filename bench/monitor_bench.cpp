@@ -114,6 +114,10 @@ void run_steps(benchmark::State& state, bool one_million, bool bind = false,
   std::size_t verdicts = 0;
   const std::int64_t per_iteration = one_million ? 1'000'000 : 1;
   const long allocations_before = g_allocations;
+  auto take = [&] {
+    verdicts += mon.verdicts().size();
+    records += mon.test_records().size();
+  };
   for (auto _ : state) {
     for (std::int64_t s = 0; s < per_iteration; ++s) {
       // Each input stays put most of the time (a recorded trace changes slowly), flipping with
@@ -124,20 +128,20 @@ void run_steps(benchmark::State& state, bool one_million, bool bind = false,
       for (auto& x : row) x.status = Status::ok;
       if (block == 0) {
         mon.step(row);
-      } else {
-        std::copy(row.begin(), row.end(),
-                  rows.begin() + static_cast<std::ptrdiff_t>(filled * kInputs));
-        if (++filled < block && s + 1 < per_iteration) continue;
+        take();
+        continue;
+      }
+      std::copy(row.begin(), row.end(),
+                rows.begin() + static_cast<std::ptrdiff_t>(filled * kInputs));
+      if (++filled == block || s + 1 == per_iteration) {
         mon.step_block(std::span<const Sample>(rows.data(), filled * kInputs), filled);
+        take();
         filled = 0;
       }
-      verdicts += mon.verdicts().size();
-      records += mon.test_records().size();
     }
     steps += per_iteration;
   }
   const long allocations = g_allocations - allocations_before;
-  benchmark::DoNotOptimize(verdicts);
   std::size_t bytes = 0;
   for (int f = 0; f < formulas; ++f) bytes += mon.formula_memory_bytes(static_cast<std::size_t>(f));
   state.counters["formula_steps_per_s"] =
