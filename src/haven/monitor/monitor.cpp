@@ -231,10 +231,11 @@ struct Monitor::Impl {
   std::vector<InputDecl> inputs;
   std::vector<Sample> held;       // last good value per input
   std::vector<std::int64_t> age;  // steps since the last arrival (kNever: never)
-  std::vector<Sample> input_now;  // this step's input samples after staleness
+  std::vector<Sample> incol;      // this block's input samples after staleness (input_col)
 
   std::vector<VNode> vnodes;
-  std::vector<Sample> vals;
+  std::vector<Sample> vals;  // the last step's value of each value node
+  std::vector<Sample> vcol;  // this block's values of each value node (col)
   // The value node of each input (kNoVnode: none), written by update_inputs directly, and the
   // value nodes eval_values computes (all others, in order).
   std::vector<std::uint32_t> input_vnode;
@@ -560,97 +561,140 @@ struct Monitor::Impl {
     }
   }
 
-  // ---- one step
-  void update_inputs(std::span<const Sample> raw) {
+  // ---- stage 1: the value layer, one value node after the other over the whole block, as the
+  // temporal nodes: vcol holds every value node's samples for the block's steps (and incol the
+  // inputs' after staleness), so that each node costs one tight loop, not a dispatch a step.
+  Sample* col(std::uint32_t v) { return vcol.data() + static_cast<std::size_t>(v) * kBlock; }
+  Sample* input_col(std::size_t j) { return incol.data() + j * kBlock; }
+
+  // Row t of the block is rows[t * stride, (t + 1) * stride); a short row's missing inputs are
+  // stale.
+  void update_inputs(const Sample* rows, std::size_t stride, std::int64_t count) {
     for (std::size_t j = 0; j < inputs.size(); ++j) {
-      const Sample s = j < raw.size() ? raw[j] : Sample{0, Status::stale};
-      if (s.status == Status::ok && !std::isnan(s.value)) {
-        held[j] = s;
-        age[j] = 0;
-        input_now[j] = s;
-      } else if (s.status == Status::error || s.status == Status::ok) {
-        age[j] = kNever;  // a NaN: this step is in error, and nothing valid is held afterwards
-        input_now[j] = {0, Status::error};
-      } else {
-        if (age[j] != kNever) ++age[j];
-        input_now[j] = (age[j] != kNever && age[j] <= inputs[j].stale_after_steps)
-                           ? held[j]
-                           : Sample{0, Status::stale};
+      Sample* out = input_col(j);
+      Sample held_j = held[j];
+      std::int64_t age_j = age[j];  // steps since the last arrival (kNever: none valid held)
+      const std::int64_t limit = inputs[j].stale_after_steps;
+      for (std::int64_t t = 0; t < count; ++t) {
+        const Sample s =
+            j < stride ? rows[static_cast<std::size_t>(t) * stride + j] : Sample{0, Status::stale};
+        if (s.status == Status::ok && !std::isnan(s.value)) {
+          held_j = s;
+          age_j = 0;
+          out[t] = s;
+        } else if (s.status == Status::error || s.status == Status::ok) {
+          age_j = kNever;  // a NaN: this step is in error, and nothing valid is held afterwards
+          out[t] = {0, Status::error};
+        } else {
+          if (age_j != kNever) ++age_j;
+          out[t] = (age_j != kNever && age_j <= limit) ? held_j : Sample{0, Status::stale};
+        }
       }
-      if (input_vnode[j] != kNoVnode) vals[input_vnode[j]] = input_now[j];
+      held[j] = held_j;
+      age[j] = age_j;
+      if (input_vnode[j] != kNoVnode) std::copy(out, out + count, col(input_vnode[j]));
     }
   }
 
-  void eval_values() {
+  void eval_values(std::int64_t base, std::int64_t count) {
     for (const std::uint32_t i : computed_vnodes) {
       VNode& n = vnodes[i];
-      const Sample a =
-          n.op == VOp::signal || n.op == VOp::constant || n.op == VOp::tau || n.op == VOp::call
-              ? Sample{}
-              : vals[n.a];
-      const Sample b = vals[n.b];
-      Sample out;
+      Sample* const out = col(i);
+      auto each = [&](auto&& f) {
+        for (std::int64_t t = 0; t < count; ++t) out[t] = f(t);
+      };
+      using I = std::int64_t;
+      const bool has_a =
+          !(n.op == VOp::signal || n.op == VOp::constant || n.op == VOp::tau || n.op == VOp::call);
+      const Sample* const a = has_a ? col(n.a) : nullptr;
+      const Sample* const b = col(n.b);
+      auto binary = [&](auto&& f) {
+        each([&](I t) {
+          return numeric(f(a[t].value, b[t].value), worst(a[t].status, b[t].status));
+        });
+      };
       switch (n.op) {
-        case VOp::signal: out = input_now[n.a]; break;
-        case VOp::constant: out = {n.c, Status::ok}; break;
-        case VOp::tau: out = {static_cast<double>(k), Status::ok}; break;
-        case VOp::neg: out = numeric(-a.value, a.status); break;
-        case VOp::add: out = numeric(a.value + b.value, worst(a.status, b.status)); break;
-        case VOp::sub: out = numeric(a.value - b.value, worst(a.status, b.status)); break;
-        case VOp::mul: out = numeric(a.value * b.value, worst(a.status, b.status)); break;
-        case VOp::div: {
-          Status s = worst(a.status, b.status);
-          out = (s == Status::ok && b.value == 0) ? Sample{0, Status::error}
-                                                  : numeric(a.value / b.value, s);
+        case VOp::signal: {
+          const Sample* in = input_col(n.a);
+          each([&](I t) { return in[t]; });
           break;
         }
-        case VOp::abs: out = numeric(std::fabs(a.value), a.status); break;
-        case VOp::eq: out = numeric(a.value == b.value, worst(a.status, b.status)); break;
-        case VOp::ne: out = numeric(a.value != b.value, worst(a.status, b.status)); break;
-        case VOp::lt: out = numeric(a.value < b.value, worst(a.status, b.status)); break;
-        case VOp::le: out = numeric(a.value <= b.value, worst(a.status, b.status)); break;
-        case VOp::gt: out = numeric(a.value > b.value, worst(a.status, b.status)); break;
-        case VOp::ge: out = numeric(a.value >= b.value, worst(a.status, b.status)); break;
-        case VOp::not_op: out = lc_not(a); break;
-        case VOp::and_op: out = lc_and(a, b); break;
-        case VOp::or_op: out = lc_or(a, b); break;
-        case VOp::implies: out = lc_or(lc_not(a), b); break;
+        case VOp::constant: each([&](I) { return Sample{n.c, Status::ok}; }); break;
+        case VOp::tau:
+          each([&](I t) { return Sample{static_cast<double>(base + t), Status::ok}; });
+          break;
+        case VOp::neg: each([&](I t) { return numeric(-a[t].value, a[t].status); }); break;
+        case VOp::add: binary([](double x, double y) { return x + y; }); break;
+        case VOp::sub: binary([](double x, double y) { return x - y; }); break;
+        case VOp::mul: binary([](double x, double y) { return x * y; }); break;
+        case VOp::div:
+          each([&](I t) {
+            const Status s = worst(a[t].status, b[t].status);
+            return (s == Status::ok && b[t].value == 0) ? Sample{0, Status::error}
+                                                        : numeric(a[t].value / b[t].value, s);
+          });
+          break;
+        case VOp::abs:
+          each([&](I t) { return numeric(std::fabs(a[t].value), a[t].status); });
+          break;
+        case VOp::eq: binary([](double x, double y) { return x == y ? 1.0 : 0.0; }); break;
+        case VOp::ne: binary([](double x, double y) { return x != y ? 1.0 : 0.0; }); break;
+        case VOp::lt: binary([](double x, double y) { return x < y ? 1.0 : 0.0; }); break;
+        case VOp::le: binary([](double x, double y) { return x <= y ? 1.0 : 0.0; }); break;
+        case VOp::gt: binary([](double x, double y) { return x > y ? 1.0 : 0.0; }); break;
+        case VOp::ge: binary([](double x, double y) { return x >= y ? 1.0 : 0.0; }); break;
+        case VOp::not_op: each([&](I t) { return lc_not(a[t]); }); break;
+        case VOp::and_op: each([&](I t) { return lc_and(a[t], b[t]); }); break;
+        case VOp::or_op: each([&](I t) { return lc_or(a[t], b[t]); }); break;
+        case VOp::implies: each([&](I t) { return lc_or(lc_not(a[t]), b[t]); }); break;
         case VOp::xor_op:
-          out = numeric((a.value != 0) != (b.value != 0), worst(a.status, b.status));
+          binary([](double x, double y) { return (x != 0) != (y != 0) ? 1.0 : 0.0; });
           break;
         case VOp::iff:
-          out = numeric((a.value != 0) == (b.value != 0), worst(a.status, b.status));
+          binary([](double x, double y) { return (x != 0) == (y != 0) ? 1.0 : 0.0; });
           break;
-        case VOp::call: {
-          for (std::uint32_t j = 0; j < n.nargs; ++j) scratch[j] = vals[call_args[n.first_arg + j]];
-          out = filters[n.filter]->step(std::span<const Sample>(scratch.data(), n.nargs));
+        case VOp::call:
+          each([&](I t) {
+            for (std::uint32_t j = 0; j < n.nargs; ++j)
+              scratch[j] = col(call_args[n.first_arg + j])[t];
+            return filters[n.filter]->step(std::span<const Sample>(scratch.data(), n.nargs));
+          });
           break;
-        }
-        case VOp::persist: {
+        case VOp::persist:
           // "TRUE N samples in a row" = the four-valued AND over the last N samples; the
           // samples before the first step count as STALE (a watchpoint starts STALE).
-          if (a.status == Status::error) {
-            n.last_e = k;
-          } else if (a.status == Status::stale) {
-            n.last_s = k;
-          } else if (a.value == 0) {
-            n.last_f = k;
-          }
-          const std::int64_t from = k - n.n + 1;
-          if (n.last_f >= from) {
-            out = {0, Status::ok};
-          } else if (n.last_e >= from) {
-            out = {0, Status::error};
-          } else if (n.last_s >= from || from < 0) {
-            out = {0, Status::stale};
-          } else {
-            out = {1, Status::ok};
-          }
+          each([&](I t) {
+            const std::int64_t now = base + t;
+            if (a[t].status == Status::error) {
+              n.last_e = now;
+            } else if (a[t].status == Status::stale) {
+              n.last_s = now;
+            } else if (a[t].value == 0) {
+              n.last_f = now;
+            }
+            const std::int64_t from = now - n.n + 1;
+            if (n.last_f >= from) return Sample{0, Status::ok};
+            if (n.last_e >= from) return Sample{0, Status::error};
+            if (n.last_s >= from || from < 0) return Sample{0, Status::stale};
+            return Sample{1, Status::ok};
+          });
           break;
-        }
       }
-      vals[i] = out;
     }
+  }
+
+  // Stage 1 for steps [base, base + count): inputs, value layer, atoms, what the test slots take
+  // from the value layer; `vals` keeps the last step's values (watchpoint_state and friends).
+  void front_block(const Sample* rows, std::size_t stride, std::int64_t base, std::int64_t count) {
+    update_inputs(rows, stride, count);
+    eval_values(base, count);
+    for (std::uint32_t i = 0; i < atom_count; ++i) {
+      TNode& n = tnodes[i];
+      const Sample* in = col(n.c0);
+      for (std::int64_t t = 0; t < count; ++t) n.push(static_cast<std::uint8_t>(truth_of(in[t])));
+    }
+    for (std::int64_t t = 0; t < count; ++t) slot_inputs(t);
+    for (std::uint32_t v = 0; v < vals.size(); ++v) vals[v] = col(v)[count - 1];
   }
 
   Reader reader(std::uint32_t node, std::uint32_t how) const {
@@ -668,16 +712,6 @@ struct Monitor::Impl {
   // children had emitted by the end of step k (Reader::avail), so it decides exactly what and
   // when a step-at-a-time run decides. (3) Step by step, the verdicts each step decided, into
   // verdicts() and the test results.
-
-  // Stage 1 for step `now`.
-  void front_step(std::span<const Sample> raw, std::int64_t now) {
-    k = now;
-    update_inputs(raw);
-    eval_values();
-    for (std::uint32_t i = 0; i < atom_count; ++i)
-      tnodes[i].push(static_cast<std::uint8_t>(truth_of(vals[tnodes[i].c0])));
-    slot_inputs();
-  }
 
   // Stage 2 for steps [base, base + count). kAtEnd: the trace ended after step base (count 1);
   // whatever is still open is decided unknown (synchronous nodes have nothing open).
@@ -968,10 +1002,7 @@ struct Monitor::Impl {
     for (std::int64_t from = 0; from < count; from += kBlock) {
       const std::int64_t n = std::min(kBlock, count - from);
       const std::int64_t base = k;
-      for (std::int64_t t = 0; t < n; ++t)
-        front_step(
-            std::span<const Sample>(rows + static_cast<std::size_t>(from + t) * stride, stride),
-            base + t);
+      front_block(rows + static_cast<std::size_t>(from) * stride, stride, base, n);
       k = base + n;
       advance_block<false>(base, n);
       report_block(base, n, false);
@@ -992,14 +1023,14 @@ struct Monitor::Impl {
 
   // What the test slots take from this step's value layer: the result of a limit-check test,
   // the enable of a formula test (kept until the formula's verdict for this step comes).
-  void slot_inputs() {
+  void slot_inputs(std::int64_t t) {
     for (Slot& slot : slots) {
-      const bool enabled =
-          slot.enable < 0 || truth_of(vals[static_cast<std::size_t>(slot.enable)]) == Truth::yes;
+      const bool enabled = slot.enable < 0 ||
+                           truth_of(col(static_cast<std::uint32_t>(slot.enable))[t]) == Truth::yes;
       if (!slot.bound) {
         add_result(slot, TestResult::unknown);
       } else if (slot.kind != SourceKind::formula) {
-        add_result(slot, enabled ? from_lc(vals[slot.source]) : TestResult::unknown);
+        add_result(slot, enabled ? from_lc(col(slot.source)[t]) : TestResult::unknown);
       } else {
         slot.enable_pending.push_back(enabled ? 1 : 0);
       }
@@ -1097,7 +1128,7 @@ core::Result<Monitor> Monitor::create(const Spec& spec, const fml::CompiledModel
   m.inputs = spec.inputs;
   m.held.assign(spec.inputs.size(), Sample{});
   m.age.assign(spec.inputs.size(), kNever);
-  m.input_now.assign(spec.inputs.size(), Sample{});
+  m.incol.assign(spec.inputs.size() * static_cast<std::size_t>(kBlock), Sample{});
   for (const auto& w : spec.watchpoints) m.watch_vnode.push_back(m.compile_v(w.expr));
   for (const auto& a : spec.actionpoints) {
     const std::uint32_t body = m.compile_v(a.expr);
@@ -1165,6 +1196,7 @@ core::Result<Monitor> Monitor::create(const Spec& spec, const fml::CompiledModel
       m.formulas_bound = true;
     }
   m.vals.assign(m.vnodes.size(), Sample{});
+  m.vcol.assign(m.vnodes.size() * static_cast<std::size_t>(kBlock), Sample{});
   m.input_vnode.assign(spec.inputs.size(), kNoVnode);
   for (const auto& [input, vnode] : m.signal_vnode) m.input_vnode[input] = vnode;
   for (std::uint32_t i = 0; i < m.vnodes.size(); ++i)
