@@ -125,13 +125,14 @@ enum class TOp : std::uint8_t {
   xor_op,
   always,
   until,
+  until_sync,  // U over synchronous operands: not synchronous itself, but with a faster kernel
   historically,
   since,
 };
 
 bool has_two_children(TOp op) {
   return op == TOp::and_sync || op == TOp::xor_sync || op == TOp::since_sync || op == TOp::and_op ||
-         op == TOp::xor_op || op == TOp::until || op == TOp::since;
+         op == TOp::xor_op || op == TOp::until || op == TOp::until_sync || op == TOp::since;
 }
 bool is_sync(TOp op) {
   return op == TOp::atom || op == TOp::and_sync || op == TOp::xor_sync ||
@@ -153,6 +154,7 @@ struct TNode {
   // cursors and last/first positions; their meaning depends on op (see advance_*)
   std::int64_t r0 = 0, r1 = 0;
   std::int64_t s0 = kNever, s1 = kNever, s2 = kNever, s3 = kNever;
+  std::int64_t last_unknown = kNever;  // until_sync (advance_until_sync)
   std::int64_t horizon = 0;
   std::int64_t need = 2;    // positions the parents may still read behind `done`
   std::size_t ring_at = 0;  // offset of the ring in the arena
@@ -430,7 +432,10 @@ struct Monitor::Impl {
       const bool children_sync = is_sync(ca.op) && (!two || is_sync(tnodes[n.c1].op));
       switch (n.op) {
         case TOp::always: n.horizon = ha + n.hi; break;
-        case TOp::until: n.horizon = std::max(ha, hb) + n.hi; break;
+        case TOp::until:
+          n.horizon = std::max(ha, hb) + n.hi;
+          if (children_sync) n.op = TOp::until_sync;
+          break;
         case TOp::historically:
           n.horizon = ha;
           if (children_sync) n.op = TOp::historically_sync;
@@ -520,6 +525,7 @@ struct Monitor::Impl {
         case TOp::atom: break;
         case TOp::always: at_least(n.c0, tnodes[n.c0].horizon + 2); break;
         case TOp::until:
+        case TOp::until_sync:
           at_least(n.c0, n.horizon - n.lo + 2);
           at_least(n.c1, n.horizon - n.lo + 2);
           break;
@@ -773,6 +779,15 @@ struct Monitor::Impl {
             advance_until<kAtEnd>(n, a, a.avail(base, t), b, b.avail(base, t), k);
           });
           break;
+        case TOp::until_sync:
+          lagging([](TNode& n, R a, R b, I k, I) {
+            if (kAtEnd) {
+              advance_until<true>(n, a, k + 1, b, k + 1, k);
+            } else {
+              advance_until_sync(n, a, b, k);
+            }
+          });
+          break;
         case TOp::historically:
           lagging([base](TNode& n, R a, R, I k, I t) {
             advance_historically(n, a, a.avail(base, t), k);
@@ -904,6 +919,32 @@ struct Monitor::Impl {
         return;
       }
       n.push(out);
+    }
+  }
+
+  // p U[lo,hi] q over synchronous operands, whose values up to k are all known at step k. While
+  // no operand value since the window of the first pending step opened (done + lo) is unknown,
+  // the pending steps whose windows have opened (i ≤ k - lo) all share one fate: none has met
+  // a q-true or a p-false yet (else it would have been decided), so q true at k decides them
+  // all true, else p false at k decides them all false, else the step whose window closes at k
+  // is false. That is what advance_until decides, and when, without its four cursors; with an
+  // unknown value in reach, advance_until does the work (its cursors stay valid meanwhile:
+  // each is a position from which scanning resumes, nothing before it being an event).
+  // last_unknown: the last position where p or q was unknown.
+  static void advance_until_sync(TNode& n, const Reader& p, const Reader& q, std::int64_t k) {
+    const std::uint8_t pv = p.at(k), qv = q.at(k);
+    n.last_unknown = (pv == kUnknown || qv == kUnknown) ? k : n.last_unknown;
+    if (n.last_unknown >= n.done + n.lo) {
+      advance_until<false>(n, p, k + 1, q, k + 1, k);
+      return;
+    }
+    const std::int64_t opened = k - n.lo;  // the last step whose window has opened
+    if (qv == kYes) {
+      while (n.done <= opened) n.push(kYes);
+    } else if (pv == kNo) {
+      while (n.done <= opened) n.push(kNo);
+    } else if (n.done == k - n.hi) {
+      n.push(kNo);
     }
   }
 
