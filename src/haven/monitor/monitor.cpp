@@ -720,9 +720,11 @@ struct Monitor::Impl {
   // verdicts() and the test results.
 
   // Stage 2 for steps [base, base + count). kAtEnd: the trace ended after step base (count 1);
-  // whatever is still open is decided unknown (synchronous nodes have nothing open).
-  template <bool kAtEnd>
-  void advance_block(std::int64_t base, std::int64_t count) {
+  // whatever is still open is decided unknown (synchronous nodes have nothing open). kOne: a
+  // block of one step (step(), finish()), compiled without the loop over the block's steps.
+  template <bool kAtEnd, bool kOne>
+  void advance_block(std::int64_t base, std::int64_t block_steps) {
+    const std::int64_t count = kOne ? 1 : block_steps;
     for (const Run& run : runs) {
       // One dispatch per run of equal operators (order_nodes), then node after node, each over
       // the whole block. kSync: the run's nodes are synchronous (no done_at to keep).
@@ -1045,7 +1047,11 @@ struct Monitor::Impl {
       const std::int64_t base = k;
       front_block(rows + static_cast<std::size_t>(from) * stride, stride, base, n);
       k = base + n;
-      advance_block<false>(base, n);
+      if (n == 1) {
+        advance_block<false, true>(base, 1);
+      } else {
+        advance_block<false, false>(base, n);
+      }
       report_block(base, n, false);
     }
   }
@@ -1278,7 +1284,7 @@ void Monitor::finish() {
   if (m.finished) return;
   m.finished = true;
   if (m.k > 0) {  // a block of one at the last step, deciding what is open
-    m.advance_block<true>(m.k - 1, 1);
+    m.advance_block<true, true>(m.k - 1, 1);
     m.report_block(m.k - 1, 1, true);
   }
 }
