@@ -1,7 +1,10 @@
 // bench-depends: monitor fml core
 // Monitor throughput in formula-steps per second: 1, 10 and 100 random formulas of depth 1-5
 // with intervals up to 1,000 steps, over a 1,000,000-step trace; and the engine memory per
-// formula (docs/performance/monitor.md). Deterministic: fixed seeds.
+// formula (docs/performance/monitor.md). Deterministic: fixed seeds. Two paths over the same
+// rows: step() a row at a time (BM_MonitorTrace1M*, the live path) and step_block() over 64
+// rows at a time (BM_MonitorTrace1MBlock*, recorded traces); both generate the rows inside the
+// timed loop.
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>

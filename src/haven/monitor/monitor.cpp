@@ -571,7 +571,10 @@ struct Monitor::Impl {
   // temporal nodes: vcol holds every value node's samples for the block's steps (and incol the
   // inputs' after staleness), so that each node costs one tight loop, not a dispatch a step.
   Sample* col(std::uint32_t v) { return vcol.data() + static_cast<std::size_t>(v) * kBlock; }
-  Sample* input_col(std::size_t j) { return incol.data() + j * kBlock; }
+  // An input's samples are its value node's column, or (an input only an enable reads) its own.
+  Sample* input_col(std::size_t j) {
+    return input_vnode[j] != kNoVnode ? col(input_vnode[j]) : incol.data() + j * kBlock;
+  }
 
   // Row t of the block is rows[t * stride, (t + 1) * stride); a short row's missing inputs are
   // stale.
@@ -598,7 +601,6 @@ struct Monitor::Impl {
       }
       held[j] = held_j;
       age[j] = age_j;
-      if (input_vnode[j] != kNoVnode) std::copy(out, out + count, col(input_vnode[j]));
     }
   }
 

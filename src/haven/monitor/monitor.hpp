@@ -8,6 +8,10 @@
 //    nothing reads a clock. Each call costs O(size of the spec) amortised and allocates nothing
 //    once warm; memory is fixed at creation and bounded by each formula's horizon, never by the
 //    length of the trace.
+//  * `step_block(rows, n)` (recorded traces) is n steps at once and reports exactly what n
+//    step() calls would, each verdict and record stamped with the step that decided it
+//    (`decided`), only sooner per step: the engine runs each operator over a block of steps in
+//    one loop. step() is a block of one; both share every kernel.
 //  * Verdicts are exact and three-valued (Kleene logic; a stale or erroneous input makes the
 //    atoms over it unknown). Every operator emits its verdicts in step order, each as soon as
 //    the verdicts of its operands decide it: G false at the first violation, F true at the first
@@ -75,7 +79,7 @@ class Monitor {
   // operator over many steps in one loop. Costs O(count) for the reported verdicts and records;
   // the engine's own memory does not depend on count.
   void step_block(std::span<const Sample> rows, std::size_t count);
-  // Ends the trace. No step() may follow.
+  // Ends the trace. No step() or step_block() may follow.
   void finish();
 
   std::int64_t steps() const;
