@@ -164,24 +164,17 @@ void BM_MonitorTrace1MBlockBoundTests(benchmark::State& state) {
   run_steps(state, true, true, kBlockRows);
 }
 
+// Each 1,000,000-step configuration runs once: the trace is the repetition.
+void once(benchmark::internal::Benchmark* b) { b->Iterations(1)->Unit(benchmark::kMillisecond); }
+const std::vector<std::vector<std::int64_t>> kAll = {{1, 10, 100}, {1, 3, 5}};
+const std::vector<std::vector<std::int64_t>> kBound = {{1, 10}, {1, 3}};
+
 BENCHMARK(BM_MonitorStep)->ArgsProduct({{1, 10, 100}, {1, 2, 3, 4, 5}});
-BENCHMARK(BM_MonitorTrace1M)
-    ->ArgsProduct({{1, 10, 100}, {1, 3, 5}})
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MonitorTrace1M)->ArgsProduct(kAll)->Apply(once);
 // The same with every formula bound to a test: verdicts become test records each step.
-BENCHMARK(BM_MonitorTrace1MBoundTests)
-    ->ArgsProduct({{1, 10}, {1, 3}})
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MonitorTrace1MBoundTests)->ArgsProduct(kBound)->Apply(once);
 // The batch path: the same traces through step_block().
-BENCHMARK(BM_MonitorTrace1MBlock)
-    ->ArgsProduct({{1, 10, 100}, {1, 3, 5}})
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_MonitorTrace1MBlockBoundTests)
-    ->ArgsProduct({{1, 10}, {1, 3}})
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MonitorTrace1MBlock)->ArgsProduct(kAll)->Apply(once);
+BENCHMARK(BM_MonitorTrace1MBlockBoundTests)->ArgsProduct(kBound)->Apply(once);
 
 }  // namespace
