@@ -159,8 +159,10 @@ struct TNode {
   std::int64_t need = 2;    // positions the parents may still read behind `done`
   std::size_t ring_at = 0;  // offset of the ring in the arena
   // Not synchronous: `done` after each step of the current block, minus the block's first step
-  // (kBlock entries of Impl::done_at); what a parent at that step may read. Synchronous: null,
-  // such a node has emitted t + 1 verdicts after the block's step t.
+  // (kBlock entries of Impl::done_at); what a parent at that step may read. It lies in
+  // [t + 1 - horizon, t + 1]: 32 bits hold it, as a horizon of 2^31 steps would already need a
+  // 2 GiB ring. Synchronous: null, such a node has emitted t + 1 verdicts after the block's
+  // step t.
   std::int32_t* done_at = nullptr;
 
   std::uint8_t get(std::int64_t j) const { return static_cast<std::uint8_t>(buf[j & mask]); }
@@ -561,6 +563,7 @@ struct Monitor::Impl {
     for (TNode& n : tnodes) {
       n.buf = ring.data() + n.ring_at;
       if (!is_sync(n.op)) {
+        assert(n.horizon < std::numeric_limits<std::int32_t>::max() - kBlock);
         n.done_at = done_at.data() + next;
         next += static_cast<std::size_t>(kBlock);
       }
