@@ -555,13 +555,36 @@ core::Result<double> World::to_amsl_m(const core::Altitude& altitude, core::LatL
   return r->m;
 }
 
+namespace {
+
+// Whether volume `v` contains the point at its time (boundaries count as inside).
+bool contains(const AirspaceVolume& v, const FlightPoint& p) {
+  if (!v.window.contains(p.t_s)) return false;
+  if (p.alt_amsl_m < v.band.lower_amsl_m || p.alt_amsl_m > v.band.upper_amsl_m) return false;
+  return detail::covers(v.footprint, p.enu);
+}
+
+}  // namespace
+
+std::vector<std::size_t> World::volumes_meeting(const Box2& region) const {
+  std::vector<std::size_t> out;
+  index_->volumes.query(
+      bgi::intersects(region),
+      boost::make_function_output_iterator([&](const BoxEntry& e) { out.push_back(e.second); }));
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+bool World::volume_contains(std::size_t index, const FlightPoint& p) const {
+  const AirspaceVolume& v = data_->volumes[index];
+  // The box first, as the R*-tree's point query of volumes_at filters.
+  return bg::intersects(p.enu, v.footprint.enu_box) && contains(v, p);
+}
+
 std::vector<std::size_t> World::volumes_at(const FlightPoint& p, Lookup lookup) const {
   std::vector<std::size_t> out;
   auto test = [&](std::size_t i) {
-    const AirspaceVolume& v = data_->volumes[i];
-    if (!v.window.contains(p.t_s)) return;
-    if (p.alt_amsl_m < v.band.lower_amsl_m || p.alt_amsl_m > v.band.upper_amsl_m) return;
-    if (detail::covers(v.footprint, p.enu)) out.push_back(i);
+    if (contains(data_->volumes[i], p)) out.push_back(i);
   };
   if (lookup == Lookup::linear) {
     for (std::size_t i = 0; i < data_->volumes.size(); ++i) test(i);

@@ -282,6 +282,12 @@ class World {
   // Volumes containing the point at its time (boundaries count as inside), ascending index.
   std::vector<std::size_t> volumes_at(const FlightPoint& point,
                                       Lookup lookup = Lookup::indexed) const;
+  // The same question for many points of one region, asked in two halves: the volumes whose
+  // footprint box meets `region` (ascending index; one R*-tree query), then for each of them
+  // whether it contains a point of the region — exactly the test volumes_at makes. A sampling
+  // checker asks the first once per leg instead of querying the tree at every sample.
+  std::vector<std::size_t> volumes_meeting(const Box2& region) const;
+  bool volume_contains(std::size_t index, const FlightPoint& point) const;
   // Volumes a leg passes through while they are active; ascending index, one Crossing per
   // volume (its first piece). Pieces shorter than 1e-9 of the leg (touching) do not count.
   std::vector<Crossing> volumes_crossed(const FlightPoint& from, const FlightPoint& to,
