@@ -5,6 +5,7 @@
 #include <set>
 
 #include <boost/geometry/algorithms/covered_by.hpp>
+#include <boost/geometry/algorithms/expand.hpp>
 #include <boost/geometry/algorithms/within.hpp>
 #include <boost/geometry/geometries/linestring.hpp>
 #include <fmt/format.h>
@@ -32,7 +33,15 @@ struct Belief {
   double max_speed_mps = kInf;
   double max_climb_mps = kInf;
   double max_descent_mps = kInf;
-  std::set<std::string> available;  // function ids
+  // Available functions by model index (a set of their ids cost an allocation per function on
+  // every plan checked).
+  const fml::CompiledModel* model = nullptr;
+  std::vector<char> up;
+  bool available(const std::string& function) const {
+    if (!model) return false;
+    const std::size_t i = model->function_index(function);
+    return i != fml::kNone && i < up.size() && up[i];
+  }
 };
 
 Belief believe(const fml::CompiledModel* model, const planning::Health* health,
@@ -126,8 +135,8 @@ Belief believe(const fml::CompiledModel* model, const planning::Health* health,
   }
   for (std::size_t i : restored)
     if (i < nfn) up[i] = true;
-  for (std::size_t i = 0; i < nfn; ++i)
-    if (up[i]) b.available.insert(model->functions[i].id);
+  b.model = model;
+  b.up.assign(up.begin(), up.end());
   return b;
 }
 
@@ -186,6 +195,9 @@ Report validate(const planning::Plan& plan, const world::World& world,
   std::vector<prognostics::Segment> segments;
   double hover_after_s = 0;
   std::vector<char> fence_matters;
+  std::vector<Sample> samples;
+  std::vector<std::size_t> near_volumes;  // whose boxes the leg's samples meet
+  std::vector<std::size_t> in_now;        // sorted
 
   // What the aircraft can do changes only when a reconfiguration adds a recovery.
   Belief belief = believe(model, health, recoveries);
@@ -228,7 +240,7 @@ Report validate(const planning::Plan& plan, const world::World& world,
     }
 
     // Samples along the leg (a maneuver: up and down over its spot).
-    std::vector<Sample> samples;
+    samples.clear();
     if (st.kind == StepKind::maneuver) {
       const double top = st.position.alt_amsl_m + std::max(0.0, st.maneuver_climb_m);
       const int n =
@@ -253,6 +265,7 @@ Report validate(const planning::Plan& plan, const world::World& world,
       const double len = std::hypot(dh, dz);
       int n = static_cast<int>(std::ceil(std::max(len / opt.step_m, dt / opt.step_s)));
       n = std::clamp(n, 1, static_cast<int>(std::min<std::size_t>(opt.max_samples, 1u << 20)));
+      samples.reserve(static_cast<std::size_t>(n) + 1);
       for (int k = 0; k <= n; ++k) {
         const double s = static_cast<double>(k) / n;
         samples.push_back(
@@ -286,6 +299,16 @@ Report validate(const planning::Plan& plan, const world::World& world,
           fence_matters[k] = bg::intersects(leg_box, fp.enu_box);
       }
     }
+    // The volumes near the leg, found once: a sample can be inside only a volume whose box
+    // meets the box of all the samples.
+    near_volumes.clear();
+    if (!samples.empty()) {
+      world::Box2 region{{samples.front().p.east_m, samples.front().p.north_m},
+                         {samples.front().p.east_m, samples.front().p.north_m}};
+      for (const auto& smp : samples)
+        bg::expand(region, world::Point2{smp.p.east_m, smp.p.north_m});
+      near_volumes = world.volumes_meeting(region);
+    }
     for (const auto& smp : samples) {
       if (++rep.samples > opt.max_samples) {
         violate("timeline", "the plan is too long to check", smp.p, smp.t_s, i);
@@ -315,7 +338,9 @@ Report validate(const planning::Plan& plan, const world::World& world,
           violate("obstacle", fmt::format("inside obstacle {}", o.id), smp.p, smp.t_s, i);
       bool in_own = false;
       const world::FlightPoint fp{xy, smp.p.alt_amsl_m, smp.t_s};
-      const std::vector<std::size_t> in_now = world.volumes_at(fp);  // sorted
+      in_now.clear();
+      for (std::size_t vi : near_volumes)
+        if (world.volume_contains(vi, fp)) in_now.push_back(vi);
       for (std::size_t vi : in_now) {
         const auto& v = world.volumes()[vi];
         if (v.kind == world::VolumeKind::own_operating) {
@@ -353,7 +378,7 @@ Report validate(const planning::Plan& plan, const world::World& world,
         const bool bad = f.inclusion ? !in_box || !bg::covered_by(xy, f.footprint.enu_polygon)
                                      : in_box && bg::within(xy, f.footprint.enu_polygon);
         if (!bad) continue;
-        if (!f.requires_function.empty() && belief.available.count(f.requires_function)) continue;
+        if (!f.requires_function.empty() && belief.available(f.requires_function)) continue;
         violate("fence",
                 f.requires_function.empty()
                     ? fmt::format("violates fence {}", f.id)
