@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <exception>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <numbers>
 #include <queue>
@@ -211,6 +212,15 @@ struct Router::Impl {
     const std::uint32_t j = w.candidate_index;
     return (bitangent[u.candidate_index * bitangent_words + j / 64] >> (j % 64)) & 1u;
   }
+  // With the matrix, each candidate's bitangent partners and their distances (a range of
+  // `partners` per candidate index): the edges an A* run relaxes from a vertex, without a scan
+  // of every node and a distance each time.
+  struct Partner {
+    std::uint32_t vertex;
+    double distance_m;
+  };
+  std::vector<std::uint32_t> partners_begin;  // per candidate index, one past the last too
+  std::vector<Partner> partners;
   std::vector<std::uint32_t> containing(const Point& p) const;
   bool outside_inclusion(const Point& p) const;
   bool inside_inclusion_or_on(const Point& p) const;
@@ -242,6 +252,7 @@ struct Router::Impl {
     std::unordered_map<std::uint64_t, std::uint32_t> index;  // segment key -> facts
     std::vector<Facts> facts;
     std::vector<Hit> hits;
+    std::uint32_t goal = 0;  // a query's memo: its goal's key (goal_key_for)
   };
   // Facts about vertex-to-vertex segments hold for every query: kept across queries (the planner
   // keeps a router while the keep-outs stay the same, and asks it again every decision cycle),
@@ -249,9 +260,25 @@ struct Router::Impl {
   static constexpr std::size_t kSharedMemoMaxSegments = std::size_t{1} << 18;  // ~20 MiB
   mutable std::mutex shared_memo_mutex;
   mutable SegmentMemo shared_memo;
-  // Memo keys of the query's two free points (vertex ids come first).
+  // Memo keys of the query's two free points (vertex ids come first). A goal asked for again and
+  // again — the planner's landing sites, fixed in the world — gets a key of its own above these,
+  // so that what a vertex-to-goal segment meets is kept across queries like vertex-to-vertex
+  // facts; the start, where the aircraft is now, never is.
   std::uint32_t start_key() const { return static_cast<std::uint32_t>(vertices.size()); }
-  std::uint32_t goal_key() const { return static_cast<std::uint32_t>(vertices.size() + 1); }
+  std::uint32_t query_goal_key() const { return static_cast<std::uint32_t>(vertices.size() + 1); }
+  bool shared_key(std::uint32_t k) const { return k < start_key() || k > query_goal_key(); }
+  static constexpr std::size_t kSharedGoalsMax = 4096;
+  mutable std::map<std::pair<double, double>, std::uint32_t> goal_keys;  // shared_memo_mutex
+  std::uint32_t goal_key_for(const Point& goal) const {
+    const std::lock_guard lock(shared_memo_mutex);
+    const auto [it, fresh] = goal_keys.try_emplace(
+        {goal.x(), goal.y()}, static_cast<std::uint32_t>(vertices.size() + 2 + goal_keys.size()));
+    if (fresh && goal_keys.size() > kSharedGoalsMax) {
+      goal_keys.erase(it);
+      return query_goal_key();
+    }
+    return it->second;
+  }
 
   Search shortest(const Point& s, const Point& g, const std::vector<char>& blocked,
                   SegmentMemo& memo) const;
@@ -377,7 +404,7 @@ auto Router::Impl::with_facts(const Point& a, const Point& b, std::uint32_t ka, 
     SegmentMemo::Facts& facts = memo.facts[slot->second];
     return f(facts, std::span(memo.hits).subspan(facts.begin, facts.count), lo, hi);
   };
-  if (std::max(ka, kb) < start_key()) {
+  if (shared_key(ka) && shared_key(kb)) {
     const std::lock_guard lock(shared_memo_mutex);
     if (shared_memo.facts.size() < kSharedMemoMaxSegments || shared_memo.index.count(key))
       return run(shared_memo);
@@ -464,6 +491,15 @@ void Router::Impl::index_vertices() {
       if (i != j && tangent(u, w.p) && tangent(w, u.p))
         bitangent[i * bitangent_words + j / 64] |= std::uint64_t{1} << (j % 64);
     }
+  partners_begin.assign(candidates.size() + 1, 0);
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    partners_begin[i] = static_cast<std::uint32_t>(partners.size());
+    for (std::size_t j = 0; j < candidates.size(); ++j)
+      if ((bitangent[i * bitangent_words + j / 64] >> (j % 64)) & 1u)
+        partners.push_back(
+            {candidates[j], distance(vertices[candidates[i]].p, vertices[candidates[j]].p)});
+  }
+  partners_begin[candidates.size()] = static_cast<std::uint32_t>(partners.size());
 }
 
 Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
@@ -473,6 +509,7 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
                                          SegmentMemo& memo) const {
   // Nodes: 0 = start, 1 = goal, 2.. = the usable candidate vertices of the working set.
   std::vector<std::uint32_t> ids;  // node -> vertex id
+  ids.reserve(vertices.size() + 2);
   ids.push_back(kNone);
   ids.push_back(kNone);
   auto add_shape = [&](std::uint32_t si) {
@@ -493,11 +530,16 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
     add_shape(static_cast<std::uint32_t>(si));
 
   const std::size_t n = ids.size();
+  std::vector<std::uint32_t> node_of;  // vertex id -> node (with the partner lists)
+  if (bitangent_words > 0) {
+    node_of.assign(vertices.size(), kNone);
+    for (std::uint32_t w = 2; w < n; ++w) node_of[ids[w]] = w;
+  }
   auto point_of = [&](std::uint32_t node) -> const Point& {
     return node == 0 ? s : node == 1 ? g : vertices[ids[node]].p;
   };
   auto key_of = [&](std::uint32_t node) {
-    return node == 0 ? start_key() : node == 1 ? goal_key() : ids[node];
+    return node == 0 ? start_key() : node == 1 ? memo.goal : ids[node];
   };
   std::vector<double> to_goal(n);  // the heuristic, once per node
   for (std::uint32_t w = 0; w < n; ++w) to_goal[w] = distance(point_of(w), g);
@@ -522,6 +564,23 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
     if (e.node == 1) break;
     const Point& u = point_of(e.node);
     const Vertex* uv = e.node >= 2 ? &vertices[ids[e.node]] : nullptr;
+    if (uv && bitangent_words > 0) {
+      // The same entries as the scan below pushes (the heap's order is total, so the order of
+      // pushes does not matter): the goal if leaving u towards it is a tangent, and u's
+      // bitangent partners among this run's nodes, at the same distances.
+      if (!closed[1] && tangent(*uv, g)) {
+        const double gw = e.g + distance(u, g);
+        open.push({gw + to_goal[1], gw, 1, e.node});
+      }
+      const std::uint32_t c = uv->candidate_index;
+      for (std::uint32_t k = partners_begin[c]; k < partners_begin[c + 1]; ++k) {
+        const std::uint32_t w = node_of[partners[k].vertex];
+        if (w == kNone || closed[w] || w == e.node) continue;
+        const double gw = e.g + partners[k].distance_m;
+        open.push({gw + to_goal[w], gw, w, e.node});
+      }
+      continue;
+    }
     for (std::uint32_t w = 1; w < n; ++w) {
       if (closed[w] || w == e.node) continue;
       const Point& wp = point_of(w);
@@ -555,7 +614,7 @@ Router::Impl::Search Router::Impl::shortest(const Point& s, const Point& g,
   std::vector<char> in_set(shapes.size(), 0);
   std::vector<std::uint32_t> set_list;
   std::vector<std::uint32_t> hit;
-  entered(s, g, start_key(), goal_key(), memo, hit);
+  entered(s, g, start_key(), memo.goal, memo, hit);
   for (;;) {
     for (std::uint32_t i : hit)
       if (!in_set[i]) {
@@ -569,7 +628,7 @@ Router::Impl::Search Router::Impl::shortest(const Point& s, const Point& g,
     hit.clear();
     // The path's memo keys: its ends are the start and the goal, its bends vertices.
     auto key_at = [&](std::size_t k) {
-      return k == 0 ? start_key() : k + 1 == result.nodes.size() ? goal_key() : result.nodes[k];
+      return k == 0 ? start_key() : k + 1 == result.nodes.size() ? memo.goal : result.nodes[k];
     };
     for (std::size_t k = 0; k + 1 < result.points.size(); ++k)
       entered(result.points[k], result.points[k + 1], key_at(k), key_at(k + 1), memo, hit);
@@ -819,6 +878,7 @@ void RouteQuery::State::begin(Point from_point, Point to_point) {
     exit_leg = true;
   }
 
+  memo.goal = m.goal_key_for(to);
   std::vector<char> none(m.vertices.size(), 0);
   Router::Impl::Search best = m.shortest(start, to, none, memo);
   searches = 1;
