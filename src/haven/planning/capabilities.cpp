@@ -18,20 +18,29 @@ void intersect(std::map<std::string, fml::Range>& into,
   }
 }
 
+// A restriction by its variable. The map holds a handful of variables; a scan by string_view
+// costs no allocation, where find(std::string) made one for every name past the short-string
+// buffer ("ground_speed_mps") on every leg the planner flies.
+const fml::Range* range_of(const Capabilities& caps, std::string_view var) {
+  for (const auto& [id, range] : caps.restrict)
+    if (id == var) return &range;
+  return nullptr;
+}
+
 }  // namespace
 
 bool Capabilities::has(std::size_t function) const {
   return function < functions.size() && functions.test(function);
 }
 
-double Capabilities::min_of(const std::string& var) const {
-  auto it = restrict.find(var);
-  return it != restrict.end() && it->second.min ? *it->second.min : -kInf;
+double Capabilities::min_of(std::string_view var) const {
+  const fml::Range* r = range_of(*this, var);
+  return r && r->min ? *r->min : -kInf;
 }
 
-double Capabilities::max_of(const std::string& var) const {
-  auto it = restrict.find(var);
-  return it != restrict.end() && it->second.max ? *it->second.max : kInf;
+double Capabilities::max_of(std::string_view var) const {
+  const fml::Range* r = range_of(*this, var);
+  return r && r->max ? *r->max : kInf;
 }
 
 Capabilities capabilities_for(const fml::CompiledModel& model, const core::Bitset& present,

@@ -19,6 +19,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "haven/core/bitset.hpp"
@@ -41,8 +42,8 @@ struct Capabilities {
 
   bool has(std::size_t function) const;
   // Convenience bounds (±inf when unrestricted).
-  double min_of(const std::string& var) const;
-  double max_of(const std::string& var) const;
+  double min_of(std::string_view var) const;
+  double max_of(std::string_view var) const;
   friend bool operator==(const Capabilities&, const Capabilities&) = default;
 };
 
