@@ -712,13 +712,30 @@ RC_GTEST_PROP(SearchProperty, BestEqualsTheOptimumOfAnExhaustiveEnumeration, ())
   for (const auto& p : plans)
     if (better(p, *opt)) opt = &p;
   c.options.mode = SearchMode::best;
-  const auto d = c.decide();
-  RC_ASSERT(d.status != SearchStatus::best_so_far);
-  // Same place in the plan order (neither is better than the other).
-  RC_ASSERT(!better(d.plan, *opt));
-  RC_ASSERT(!better(*opt, d.plan));
-  RC_ASSERT(d.plan.terminal == opt->terminal);
-  RC_ASSERT(d.plan.severity == opt->severity);
+  // With a trace (every candidate judged) and without (the hopeless ones skipped).
+  for (const std::size_t trace_cap : {std::size_t{20000}, std::size_t{0}}) {
+    c.options.trace_cap = trace_cap;
+    const auto d = c.decide();
+    RC_ASSERT(d.status != SearchStatus::best_so_far);
+    // Same place in the plan order (neither is better than the other).
+    RC_ASSERT(!better(d.plan, *opt));
+    RC_ASSERT(!better(*opt, d.plan));
+    RC_ASSERT(d.plan.terminal == opt->terminal);
+    RC_ASSERT(d.plan.severity == opt->severity);
+  }
+}
+
+// Without a trace, best mode skips the candidates that cannot beat the best plan so far (the
+// bound of Search::hopeless); the plan must be the very plan the traced search finds.
+RC_GTEST_PROP(SearchProperty, BestWithoutATraceSkipsOnlyWhatCannotWin, ()) {
+  Case c = random_case();
+  c.options.mode = SearchMode::best;
+  const auto traced = c.decide();
+  c.options.trace_cap = 0;
+  const auto lean = c.decide();
+  RC_ASSERT(lean.status == traced.status);
+  RC_ASSERT(testing::same_plan(lean.plan, traced.plan));
+  RC_ASSERT(lean.trace.expanded <= traced.trace.expanded);
 }
 
 RC_GTEST_PROP(SearchProperty, FirstEqualsTheFirstPlanOfThePapersOrder, ()) {

@@ -79,6 +79,14 @@ struct Outcome {
   std::string route;
 };
 
+// What every candidate of a schema leads to at best, known before it expands: the class of plan
+// each one ends (decision.md's plan order) and the severity it adds. Best mode uses it to skip
+// a schema whose every candidate ends a plan that cannot beat the best one so far.
+struct Prospect {
+  Terminal terminal = Terminal::parachute;
+  int severity = 0;
+};
+
 struct Candidate {
   std::map<std::string, std::string> args;
   std::optional<Rejection> not_applicable;  // set: the schema does not apply, and why
@@ -94,6 +102,9 @@ class Schema {
   // (Capabilities::forced_mode) ends planned flight, so the search does not expand such a
   // schema there; the default is the safe one for a new schema.
   virtual bool plans_flight() const { return true; }
+  // Set by a schema whose every candidate ends the plan (DA, LI, P): see Prospect. nullopt (the
+  // default) when its candidates may go on or their class is not known beforehand.
+  virtual std::optional<Prospect> prospect() const { return std::nullopt; }
   // Offer candidates in the schema's own order; `emit` returns true to stop early.
   virtual void expand(const Context& ctx, const Node& node,
                       const std::function<bool(Candidate&&)>& emit) const = 0;

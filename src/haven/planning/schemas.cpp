@@ -377,7 +377,11 @@ class ShortcutSchema final : public Schema {
 
 class DivertSchema final : public Schema {
  public:
+  static constexpr int kSeverity = 2;  // Table 1
   std::string_view name() const override { return "DA"; }
+  std::optional<Prospect> prospect() const override {
+    return Prospect{Terminal::divert, kSeverity};
+  }
   void expand(const Context& ctx, const Node& node,
               const std::function<bool(Candidate&&)>& emit) const override {
     const auto sites = ctx.airspace.landing_sites(node.state.position);
@@ -435,7 +439,7 @@ class DivertSchema final : public Schema {
         c.outcome.actions.push_back(land);
         c.outcome.terminal = Terminal::divert;
         c.outcome.emergency = true;
-        c.outcome.severity = 2;
+        c.outcome.severity = kSeverity;
         c.outcome.next = node.next;
         c.outcome.site = site.id;
         c.outcome.route = route->id;
@@ -452,9 +456,13 @@ class DivertSchema final : public Schema {
 
 class LandNowSchema final : public Schema {
  public:
+  static constexpr int kSeverity = 3;  // Table 1
   std::string_view name() const override { return "LI"; }
   bool plans_flight() const override { return false; }
   bool root_only() const override { return true; }
+  std::optional<Prospect> prospect() const override {
+    return Prospect{Terminal::land_now, kSeverity};
+  }
   void expand(const Context&, const Node& node,
               const std::function<bool(Candidate&&)>& emit) const override {
     // The spot below first, then spots on rings around it, nearest first.
@@ -474,7 +482,7 @@ class LandNowSchema final : public Schema {
       c.outcome.actions.push_back(land);
       c.outcome.terminal = Terminal::land_now;
       c.outcome.emergency = true;
-      c.outcome.severity = 3;
+      c.outcome.severity = kSeverity;
       c.outcome.next = node.next;
       c.outcome.site = id;
       return c;
@@ -493,9 +501,13 @@ class LandNowSchema final : public Schema {
 
 class ParachuteSchema final : public Schema {
  public:
+  static constexpr int kSeverity = 4;  // Table 1
   std::string_view name() const override { return "P"; }
   bool plans_flight() const override { return false; }
   bool root_only() const override { return true; }
+  std::optional<Prospect> prospect() const override {
+    return Prospect{Terminal::parachute, kSeverity};
+  }
   void expand(const Context&, const Node& node,
               const std::function<bool(Candidate&&)>& emit) const override {
     Candidate c;
@@ -505,7 +517,7 @@ class ParachuteSchema final : public Schema {
     c.outcome.actions.push_back(a);
     c.outcome.terminal = Terminal::parachute;
     c.outcome.emergency = true;
-    c.outcome.severity = 4;
+    c.outcome.severity = kSeverity;
     c.outcome.next = node.next;
     emit(std::move(c));
   }

@@ -21,11 +21,17 @@ class Search {
              problem.energy, problem.limits,  options} {
     max_depth_ = options.max_depth ? options.max_depth : problem.mission.waypoints.size() + 8;
     sites_ = problem.airspace.landing_sites(problem.state.position);
+    // A trace explains every candidate, each with its verdict; without one (on board), best mode
+    // also skips what provably cannot beat the best plan so far (`hopeless`). Same plan either
+    // way: a property test compares them on random worlds.
+    skip_hopeless_ = options.mode == SearchMode::best && options.trace_cap == 0;
   }
 
   Decision run() {
     Decision d;
-    Node root = root_node(problem_);
+    root_ = root_node(problem_);
+    const Node& root = *root_;
+    root_diagnoses_ = node_diagnoses(root);
     record_root();
     expand(root, 0);
     if (best_) {
@@ -144,6 +150,50 @@ class Search {
     return lb > bk;
   }
 
+  // Best mode without a trace: true when no plan ending with a candidate of class `terminal` that
+  // adds `severity` at `node` can beat the best plan so far. The plan order (plan.hpp, `better`)
+  // starts with class, goals lost, diagnoses and severity, all exact for a candidate that ends
+  // the plan; so a worse start is enough. On a tie there, the outcome's legs (when given) bound
+  // the rest: they fly at least their horizontal length at no more than their commanded speed,
+  // so the energy margin is at most the charge minus what EnergyModel::min_soc_for_distance says
+  // that distance needs (it never exceeds what `fly` uses, and adds up over legs), and the time
+  // at least length / speed. A candidate at the same place in the order is skipped too: only a
+  // strictly better plan replaces the best one.
+  bool hopeless(const Node& node, Terminal terminal, int severity, const Outcome* outcome) const {
+    if (!skip_hopeless_ || fallback_ || !best_) return false;
+    const int rank = static_cast<int>(terminal);
+    const int goals = rank == 0 ? node.goals_lost + (outcome ? outcome->goals_lost : 0) : 0;
+    const int diagnoses =
+        node_diagnoses(node) - root_diagnoses_ + (outcome && outcome->procedure ? 1 : 0);
+    const auto start = std::make_tuple(rank, goals, -diagnoses, node.severity + severity);
+    const int best_rank = static_cast<int>(best_->terminal);
+    const auto best_start = std::make_tuple(best_rank, best_rank == 0 ? best_->goals_lost : 0,
+                                            -best_->diagnoses, best_->severity);
+    if (start != best_start) return start > best_start;
+    if (!outcome) return false;
+    double flight_m = 0, speed_mps = 0;
+    Position at = node.state.position;
+    for (const auto& a : outcome->actions) {
+      if (a.kind != ActionKind::go_to && a.kind != ActionKind::climb_to) continue;
+      flight_m += std::hypot(a.target.east_m - at.east_m, a.target.north_m - at.north_m);
+      speed_mps = std::max(speed_mps, effective_speed_mps(ctx_, node.caps, a.speed_mps));
+      at = a.target;
+    }
+    // Slack for rounding: the bound may only ever be looser than the truth.
+    const double margin_max = node.battery.soc_pessimistic -
+                              problem_.energy.min_soc_for_distance(flight_m, speed_mps) -
+                              problem_.limits.soc_landing_reserve + 1e-9;
+    const double elapsed_s = node.state.t_s - problem_.state.t_s;
+    const double duration_min_s =
+        elapsed_s + flight_m / speed_mps - 1e-9 * (std::abs(node.state.t_s) + 1) - 1e-6;
+    if (!(flight_m > 0 && speed_mps > 0) || !std::isfinite(margin_max) ||
+        !std::isfinite(duration_min_s) || !std::isfinite(best_->energy_margin) ||
+        !std::isfinite(best_->duration_s))
+      return false;
+    if (margin_max != best_->energy_margin) return margin_max < best_->energy_margin;
+    return duration_min_s >= best_->duration_s;
+  }
+
   static int node_diagnoses(const Node& node) {
     int n = 0;
     for (const auto& [id, count] : node.state.procedures_flown) n += static_cast<int>(count);
@@ -190,6 +240,8 @@ class Search {
                       node.state.position, node.state.t_s});
         continue;
       }
+      if (const auto p = s->prospect(); p && hopeless(node, p->terminal, p->severity, nullptr))
+        continue;
       try_schema(*s, node, parent_id);
     }
   }
@@ -214,6 +266,8 @@ class Search {
                               node.state.t_s});
         return false;
       }
+      if (c.outcome.terminal && hopeless(node, *c.outcome.terminal, c.outcome.severity, &c.outcome))
+        return false;
       auto pred = predict_forward(ctx_, node, c.outcome, schema.name());
       if (c.outcome.terminal || !c.outcome.site.empty())
         if (auto* n = node_of(id)) n->route = pred ? pred->polyline : std::vector<Position>{};
@@ -256,7 +310,7 @@ class Search {
     p.terminal = *outcome.terminal;
     p.severity = pred.node.severity;
     p.goals_lost = pred.node.goals_lost;
-    p.diagnoses = node_diagnoses(pred.node) - node_diagnoses(root_cache());
+    p.diagnoses = node_diagnoses(pred.node) - root_diagnoses_;
     p.steps = path_steps_;
     p.schemas = path_schemas_;
     p.site = outcome.site;
@@ -265,8 +319,8 @@ class Search {
     p.duration_s = pred.node.state.t_s - problem_.state.t_s;
     p.start = problem_.state.position;
     p.start_t_s = problem_.state.t_s;
-    p.start_soc = root_cache().battery.soc_nominal;
-    p.start_soc_pessimistic = root_cache().battery.soc_pessimistic;
+    p.start_soc = root_->battery.soc_nominal;
+    p.start_soc_pessimistic = root_->battery.soc_pessimistic;
     p.start_ground_speed_mps = problem_.state.ground_speed_mps;
     if (options_.mode == SearchMode::best && best_ && !better(p, *best_)) {
       set_verdict(id, Verdict::accepted);
@@ -287,11 +341,6 @@ class Search {
     best_ = std::move(p);
     best_nodes_ = path_nodes_;
     if (options_.mode == SearchMode::first || fallback_) stop_ = true;
-  }
-
-  const Node& root_cache() {
-    if (!root_) root_ = root_node(problem_);
-    return *root_;
   }
 
   void mark_chosen() {
@@ -317,6 +366,8 @@ class Search {
   std::optional<Node> root_;
   std::size_t evaluated_ = 0;
   std::size_t validator_rejections_ = 0;
+  int root_diagnoses_ = 0;
+  bool skip_hopeless_ = false;
   bool stop_ = false;
   bool timed_out_ = false;
   bool fallback_ = false;

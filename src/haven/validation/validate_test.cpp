@@ -267,6 +267,27 @@ RC_GTEST_PROP(ValidatorProperty, ThePlannerAndTheValidatorAgreeWithoutTheChecker
   RC_ASSERT(r.ok());
 }
 
+// Best mode without a trace skips what cannot beat the best plan so far, by bounds on the
+// energy model (PrognosticsEnergy here) and the routes: the plan must be the traced search's.
+RC_GTEST_PROP(ValidatorProperty, BestWithoutATraceFindsTheTracedSearchsPlan, ()) {
+  Bench s(random_world());
+  s.state.soc_fraction = *rc::gen::inRange(15, 95) / 100.0;
+  switch (*rc::gen::inRange(0, 3)) {
+    case 0: s.health.labels[Ids::lidar] = FaultLabel::bad; break;
+    case 1:
+      for (auto f : {Ids::lidar, Ids::baro, Ids::gps}) s.health.labels[f] = FaultLabel::suspect;
+      s.health.groups = {{{Ids::lidar, Ids::baro, Ids::gps}, {"altitude_check"}}};
+      break;
+    default: break;
+  }
+  s.options.mode = planning::SearchMode::best;
+  const auto traced = s.decide(true);
+  s.options.trace_cap = 0;
+  const auto lean = s.decide(true);
+  RC_ASSERT(lean.status == traced.status);
+  RC_ASSERT(planning::testing::same_plan(lean.plan, traced.plan));
+}
+
 RC_GTEST_PROP(ValidatorProperty, TheSearchAnswersWithinItsBudget, ()) {
   Bench s(random_world());
   s.health.labels[Ids::lidar] = FaultLabel::bad;

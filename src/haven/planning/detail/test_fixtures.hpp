@@ -11,6 +11,7 @@
 
 #include "haven/fml/compiled_model.hpp"
 #include "haven/planning/environment.hpp"
+#include "haven/planning/plan.hpp"
 
 namespace haven::planning::testing {
 
@@ -222,5 +223,20 @@ class ToyAirspace final : public Airspace {
     return best;
   }
 };
+
+// The same plan, step by step (what the searches that must agree compare).
+inline bool same_plan(const Plan& a, const Plan& b) {
+  if (a.terminal != b.terminal || a.severity != b.severity || a.goals_lost != b.goals_lost ||
+      a.diagnoses != b.diagnoses || a.schemas != b.schemas || a.site != b.site ||
+      a.route != b.route || a.energy_margin != b.energy_margin || a.duration_s != b.duration_s ||
+      a.validated != b.validated || a.steps.size() != b.steps.size())
+    return false;
+  for (std::size_t i = 0; i < a.steps.size(); ++i)
+    if (a.steps[i].label != b.steps[i].label || a.steps[i].position != b.steps[i].position ||
+        a.steps[i].t_s != b.steps[i].t_s ||
+        a.steps[i].soc_pessimistic != b.steps[i].soc_pessimistic)
+      return false;
+  return true;
+}
 
 }  // namespace haven::planning::testing
