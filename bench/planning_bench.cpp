@@ -21,6 +21,7 @@
 #include <vector>
 
 #include <benchmark/benchmark.h>
+#include <fmt/format.h>
 #include <malloc.h>
 
 #include "haven/core/file.hpp"
@@ -152,6 +153,10 @@ std::string summary(const planning::Decision& d) {
   for (std::size_t i = 0; i < d.plan.schemas.size(); ++i) s += (i ? " " : "") + d.plan.schemas[i];
   s += "] " + std::string(planning::to_string(d.plan.terminal));
   if (!d.plan.site.empty()) s += " " + d.plan.site;
+  // The route and margin too, so that a change of the search that must keep the plan shows it.
+  if (!d.plan.route.empty())
+    s += fmt::format(" {} margin {:.6f} {:.6f} s", d.plan.route, d.plan.energy_margin,
+                     d.plan.duration_s);
   return s;
 }
 
