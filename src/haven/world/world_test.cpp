@@ -371,6 +371,35 @@ RC_GTEST_PROP(WorldQueries, IndexedEqualsLinearAndOracle, ()) {
   }
 }
 
+// A sampling checker asks volumes_meeting once for a leg's box, then volume_contains at each
+// sample: the answer at every sample must be volumes_at's.
+RC_GTEST_PROP(WorldQueries, VolumesMeetingARegionThenContainsEqualsVolumesAt, ()) {
+  const World w = random_world();
+  for (int q = 0; q < 5; ++q) {
+    const Point2 a(*rc::gen::inRange(-700, 700) + 0.5, *rc::gen::inRange(-700, 700) + 0.25);
+    const Point2 b(*rc::gen::inRange(-700, 700) + 0.75, *rc::gen::inRange(-700, 700) + 0.125);
+    const double alt0 = *rc::gen::inRange(0, 200), alt1 = *rc::gen::inRange(0, 200);
+    const double t0 = *rc::gen::inRange(0, 800), t1 = t0 + *rc::gen::inRange(1, 300);
+    const int n = 200;
+    std::vector<FlightPoint> samples;
+    Box2 region(a, a);
+    for (int k = 0; k <= n; ++k) {
+      const double s = static_cast<double>(k) / n;
+      samples.push_back({Point2(a.x() + s * (b.x() - a.x()), a.y() + s * (b.y() - a.y())),
+                         alt0 + s * (alt1 - alt0), t0 + s * (t1 - t0)});
+      bg::expand(region, samples.back().enu);
+    }
+    const auto near = w.volumes_meeting(region);
+    RC_ASSERT(std::is_sorted(near.begin(), near.end()));
+    for (const auto& p : samples) {
+      std::vector<std::size_t> got;
+      for (std::size_t i : near)
+        if (w.volume_contains(i, p)) got.push_back(i);
+      RC_ASSERT(got == w.volumes_at(p));
+    }
+  }
+}
+
 RC_GTEST_PROP(WorldQueries, SitesNearIndexedEqualsLinear, ()) {
   const core::LocalFrame f(kOrigin);
   WorldData d = base();
