@@ -186,6 +186,7 @@ std::shared_ptr<const routing::Router> WorldAirspace::router_for(double cruise_a
   for (const auto& k : scene.keep_outs) key.push_back(k.id);
   auto it = routers_.find(key);
   if (it == routers_.end()) {
+    if (routers_.size() >= std::max<std::size_t>(options_.max_cached_routers, 1)) routers_.clear();
     auto built = routing::Router::build(scene, {options_.route_margin_m});
     std::shared_ptr<const routing::Router> router;
     if (built) router = std::make_shared<const routing::Router>(std::move(*built));

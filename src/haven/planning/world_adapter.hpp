@@ -25,6 +25,9 @@ struct AirspaceOptions {
   std::size_t route_alternatives = 3;  // generated routes beyond the shortest
   double horizon_s = 1800;             // a volume active within [t, t + horizon] is a keep-out
   double terrain_step_m = 10;          // sampling of the terrain ceiling check
+  // Routers kept (one per set of keep-outs met): a long flight through changing time windows
+  // meets ever new sets, so the cache starts afresh when it is full.
+  std::size_t max_cached_routers = 16;
 };
 
 class WorldAirspace final : public Airspace {
@@ -55,7 +58,8 @@ class WorldAirspace final : public Airspace {
   const world::World& world_;
   AirspaceOptions options_;
   bool has_own_volume_ = false;
-  // Routers by the set of keep-outs they were built for (built once per decision and set).
+  // Routers by the set of keep-outs they were built for: built once per set and kept across
+  // decisions as long as this airspace lives (they depend on the world, never on the state).
   mutable std::map<std::vector<std::string>, std::shared_ptr<const routing::Router>> routers_;
 };
 

@@ -204,7 +204,11 @@ void Onboard::decision_step(double t_s) {
   } else {
     health.labels.assign(model.faults.size(), planning::FaultLabel::good);
   }
-  const planning::WorldAirspace airspace(*setup_.world);
+  if (!airspace_ || airspace_world_ != setup_.world) {
+    airspace_world_ = setup_.world;
+    airspace_ = std::make_unique<planning::WorldAirspace>(*airspace_world_);
+  }
+  const planning::WorldAirspace& airspace = *airspace_;
   const planning::PrognosticsEnergy energy(*setup_.aircraft);
   const planning::AircraftLimits limits = planning::limits_from_aircraft(*setup_.aircraft);
 

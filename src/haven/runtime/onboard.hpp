@@ -32,6 +32,7 @@
 #include "haven/fml/compiled_model.hpp"
 #include "haven/monitor/monitor.hpp"
 #include "haven/planning/plan.hpp"
+#include "haven/planning/world_adapter.hpp"
 #include "haven/prognostics/aircraft.hpp"
 #include "haven/runtime/bus.hpp"
 #include "haven/runtime/executive.hpp"
@@ -131,6 +132,10 @@ class Onboard {
   std::optional<diagnosis::Diagnosis> diagnosis_;
   std::size_t next_waypoint_ = 0;
   std::size_t decisions_ = 0;
+  // The decision's view of the world, kept across cycles so that its routers (which depend on
+  // the world only) are built once, not every 2 s; rebuilt when a WorldUpdate replaces the world.
+  std::shared_ptr<const world::World> airspace_world_;
+  std::unique_ptr<planning::WorldAirspace> airspace_;
 
   // Active diagnosis bookkeeping.
   std::optional<std::string> running_procedure_;

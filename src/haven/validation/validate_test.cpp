@@ -3,11 +3,13 @@
 #include "haven/validation/validate.hpp"
 
 #include <algorithm>
+#include <array>
 
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
 #include "haven/planning/detail/test_fixtures.hpp"
+#include "haven/planning/output.hpp"
 #include "haven/planning/search.hpp"
 #include "haven/planning/world_adapter.hpp"
 #include "haven/validation/detail/test_world.hpp"
@@ -51,6 +53,10 @@ struct Bench {
   }
   planning::Decision decide(bool with_checker = true) {
     planning::WorldAirspace air(world);
+    return decide_in(air, with_checker);
+  }
+  // With an airspace the caller keeps across decisions (its routers cached), as on board.
+  planning::Decision decide_in(const planning::WorldAirspace& air, bool with_checker = true) {
     planning::PrognosticsEnergy energy(s1000());
     if (with_checker)
       options.checker =
@@ -84,6 +90,30 @@ TEST(Validator, TheCaseStudyDivertOnTheRealWorldIsSafe) {
   const auto r = s.check(d.plan);
   EXPECT_TRUE(r.ok()) << rules(r);
   EXPECT_GT(r.samples, 100u);
+}
+
+TEST(Validator, AnAirspaceKeptAcrossDecisionsAnswersAsAFreshOne) {
+  // On board the airspace (and its routers) lives across cycles; however full its cache, each
+  // decision must be the one a fresh airspace gives. Times and heights vary the keep-out sets.
+  // Two more reserved volumes on the way to the pads, each reserved for a while later.
+  auto data = testing::case_world();
+  data.volumes.push_back(testing::volume("uas3", world::VolumeKind::reserved_other,
+                                         testing::rect(150, 160, 350, 220), 0, 120, {5000, 5600}));
+  data.volumes.push_back(testing::volume("uas4", world::VolumeKind::reserved_other,
+                                         testing::rect(0, -140, 250, -110), 0, 120, {9000, 9600}));
+  Bench s(std::move(data));
+  s.health.labels[Ids::lidar] = FaultLabel::bad;
+  s.options.mode = planning::SearchMode::best;
+  planning::AirspaceOptions tiny;
+  tiny.max_cached_routers = 1;
+  const planning::WorldAirspace kept(s.world), kept_tiny(s.world, tiny);
+  for (int i = 0; i < 12; ++i) {
+    s.state.t_s = std::array{1000.0, 4000.0, 8000.0}[i % 3];
+    s.state.position = {10.0 * (i % 4), 20.0 * (i % 2), 4.0 + 6.0 * (i % 2)};
+    const auto fresh = planning::plan_to_json(s.decide(), &s.world);
+    EXPECT_EQ(planning::plan_to_json(s.decide_in(kept), &s.world), fresh) << i;
+    EXPECT_EQ(planning::plan_to_json(s.decide_in(kept_tiny), &s.world), fresh) << i;
+  }
 }
 
 TEST(Validator, RejectsALegThroughAReservedVolumeInItsWindow) {
