@@ -469,6 +469,41 @@ TEST(MonitorSemantics, EveryOperatorAloneMatchesTheReferenceWhenItsRingsWrap) {
   }
 }
 
+// The connectives over lagging operands decide the steps where both operands are known in one
+// run (advance_lagging): operands that catch up in bursts (G's false verdicts, F's true ones),
+// [0,0] windows, a window longer than the trace (nothing known before finish()), unknown inputs,
+// and traces that end mid-window; step by step and in blocks that end mid-burst.
+TEST(MonitorSemantics, LaggingConnectivesMatchTheReferenceWhenTheirOperandsCatchUp) {
+  const char* formulas[] = {"G[0,3] p && F[1,5] q",  "G[0,0] p && F[0,0] q",
+                            "G[2,6] p xor F[0,3] q", "(p U[0,4] q) || G[1,2] p",
+                            "F[1,3] p -> G[0,2] q",  "G[0,400] p && q",
+                            "q xor F[0,500] p",      "(G[0,2] p && F[0,4] q) <-> H[0,3] q"};
+  std::uint32_t state = 2026u;  // a fixed LCG: the same traces every run
+  auto next = [&] { return (state = state * 1103515245u + 12345u) >> 16; };
+  for (const char* f : formulas) {
+    const Spec spec = parse_ok(fmt::format("INPUT p, q: bool;\nFTSPEC {};\n", f));
+    for (int t = 0; t < 24; ++t) {
+      std::vector<Row> trace;
+      const int length = t < 4 ? t * 3 : 40 + static_cast<int>(next() % 260);
+      for (int i = 0; i < length; ++i) {
+        Row row;
+        for (int j = 0; j < 2; ++j) {
+          const std::uint32_t v =
+              next() % 9;  // mostly known and slowly changing, now and then stale
+          row.push_back(v == 8   ? Sample{0, Status::stale}
+                        : i == 0 ? Sample{static_cast<double>(v & 1u), Status::ok}
+                                 : (v < 6 ? trace.back()[j]
+                                          : Sample{static_cast<double>(v & 1u), Status::ok}));
+        }
+        trace.push_back(row);
+      }
+      const auto reference = run_reference(spec.formulas[0], trace);
+      ASSERT_EQ(run_engine(spec, trace)[0], reference) << f << " trace " << t;
+      ASSERT_EQ(run_engine(spec, trace, {64, 3, 100, 1, 29})[0], reference) << f << " trace " << t;
+    }
+  }
+}
+
 TEST(MonitorSemantics, FutureVerdictsComeAsSoonAsDecided) {
   const Spec spec = parse_ok("INPUT p: bool;\nFTSPEC g: G[0,5] p; f: F[0,5] p;\n");
   std::vector<Row> trace(8, Row{{1, Status::ok}});
