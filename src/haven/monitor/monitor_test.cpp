@@ -14,6 +14,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <span>
 #include <tuple>
 
 #include <fmt/format.h>
@@ -434,6 +435,22 @@ TEST(MonitorSemantics, EveryOperatorAloneMatchesTheReferenceExhaustivelyOnShortT
 // Every windowed operator alone on traces longer than twice its rings (a ring holds its readers'
 // look-back and the engine's block of 64 steps), so that each verdict ring wraps: a ring sized
 // one verdict short reads an overwritten verdict here. Step by step and in blocks.
+// Each formula over the boolean inputs p, q alone, on the traces make(0), ..., make(traces - 1),
+// step by step and in `blocks`, against the reference.
+template <class MakeTrace>
+void expect_each_matches_the_reference(std::span<const char* const> formulas, int traces,
+                                       MakeTrace&& make, const std::vector<std::size_t>& blocks) {
+  for (const char* f : formulas) {
+    const Spec spec = parse_ok(fmt::format("INPUT p, q: bool;\nFTSPEC {};\n", f));
+    for (int t = 0; t < traces; ++t) {
+      const std::vector<Row> trace = make(t);
+      const auto reference = run_reference(spec.formulas[0], trace);
+      ASSERT_EQ(run_engine(spec, trace)[0], reference) << f << " trace " << t;
+      ASSERT_EQ(run_engine(spec, trace, blocks)[0], reference) << f << " trace " << t;
+    }
+  }
+}
+
 TEST(MonitorSemantics, EveryOperatorAloneMatchesTheReferenceWhenItsRingsWrap) {
   const char* formulas[] = {"G[1,3] p",
                             "F[0,2] p",
@@ -449,24 +466,22 @@ TEST(MonitorSemantics, EveryOperatorAloneMatchesTheReferenceWhenItsRingsWrap) {
                             "G[0,2] p && F[1,3] q"};
   std::uint32_t state = 12345u;  // a fixed LCG: the same traces every run
   auto next = [&] { return (state = state * 1103515245u + 12345u) >> 16; };
-  for (const char* f : formulas) {
-    const Spec spec = parse_ok(fmt::format("INPUT p, q: bool;\nFTSPEC {};\n", f));
-    for (int t = 0; t < 40; ++t) {
-      std::vector<Row> trace;
-      for (int i = 0; i < 300; ++i) {
-        Row row;
-        for (int j = 0; j < 2; ++j) {
-          const std::uint32_t v = next() % 7;  // mostly known, now and then missing
-          row.push_back(v == 6 ? Sample{0, Status::stale}
-                               : Sample{static_cast<double>(v & 1u), Status::ok});
+  expect_each_matches_the_reference(
+      formulas, 40,
+      [&](int) {
+        std::vector<Row> trace;
+        for (int i = 0; i < 300; ++i) {
+          Row row;
+          for (int j = 0; j < 2; ++j) {
+            const std::uint32_t v = next() % 7;  // mostly known, now and then missing
+            row.push_back(v == 6 ? Sample{0, Status::stale}
+                                 : Sample{static_cast<double>(v & 1u), Status::ok});
+          }
+          trace.push_back(row);
         }
-        trace.push_back(row);
-      }
-      const auto reference = run_reference(spec.formulas[0], trace);
-      ASSERT_EQ(run_engine(spec, trace)[0], reference) << f << " trace " << t;
-      ASSERT_EQ(run_engine(spec, trace, {7, 1, 64, 100, 13})[0], reference) << f << " trace " << t;
-    }
-  }
+        return trace;
+      },
+      {7, 1, 64, 100, 13});
 }
 
 // The connectives over lagging operands decide the steps where both operands are known in one
@@ -480,28 +495,25 @@ TEST(MonitorSemantics, LaggingConnectivesMatchTheReferenceWhenTheirOperandsCatch
                             "q xor F[0,500] p",      "(G[0,2] p && F[0,4] q) <-> H[0,3] q"};
   std::uint32_t state = 2026u;  // a fixed LCG: the same traces every run
   auto next = [&] { return (state = state * 1103515245u + 12345u) >> 16; };
-  for (const char* f : formulas) {
-    const Spec spec = parse_ok(fmt::format("INPUT p, q: bool;\nFTSPEC {};\n", f));
-    for (int t = 0; t < 24; ++t) {
-      std::vector<Row> trace;
-      const int length = t < 4 ? t * 3 : 40 + static_cast<int>(next() % 260);
-      for (int i = 0; i < length; ++i) {
-        Row row;
-        for (int j = 0; j < 2; ++j) {
-          const std::uint32_t v =
-              next() % 9;  // mostly known and slowly changing, now and then stale
-          row.push_back(v == 8   ? Sample{0, Status::stale}
-                        : i == 0 ? Sample{static_cast<double>(v & 1u), Status::ok}
-                                 : (v < 6 ? trace.back()[j]
-                                          : Sample{static_cast<double>(v & 1u), Status::ok}));
+  expect_each_matches_the_reference(
+      formulas, 24,
+      [&](int t) {
+        std::vector<Row> trace;
+        const int length = t < 4 ? t * 3 : 40 + static_cast<int>(next() % 260);
+        for (int i = 0; i < length; ++i) {
+          Row row;
+          for (int j = 0; j < 2; ++j) {
+            // mostly known and slowly changing (6 in 9 keep the last value), now and then stale
+            const std::uint32_t v = next() % 9;
+            const Sample fresh{static_cast<double>(v & 1u), Status::ok};
+            row.push_back(v == 8 ? Sample{0, Status::stale}
+                                 : (i > 0 && v < 6 ? trace.back()[j] : fresh));
+          }
+          trace.push_back(row);
         }
-        trace.push_back(row);
-      }
-      const auto reference = run_reference(spec.formulas[0], trace);
-      ASSERT_EQ(run_engine(spec, trace)[0], reference) << f << " trace " << t;
-      ASSERT_EQ(run_engine(spec, trace, {64, 3, 100, 1, 29})[0], reference) << f << " trace " << t;
-    }
-  }
+        return trace;
+      },
+      {64, 3, 100, 1, 29});
 }
 
 TEST(MonitorSemantics, FutureVerdictsComeAsSoonAsDecided) {
