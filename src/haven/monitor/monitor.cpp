@@ -848,14 +848,11 @@ struct Monitor::Impl {
   // A binary connective over operands that may lag (a future-time operand): the verdict for step
   // i comes when both operands are known, or earlier when the one known operand already decides
   // it (kDecisive: false for AND, unknown for XOR). A missing operand reads kMissing, chosen so
-  // that it never looks decisive. The steps where both operands are known come first, in a loop
-  // without the per-step tests (a lagging operand that catches up emits in bursts).
+  // that it never looks decisive.
   template <std::uint8_t (*Combine)(std::uint8_t, std::uint8_t), std::uint8_t kDecisive,
             std::uint8_t kMissing>
   static void advance_lagging(TNode& n, const Reader& a, std::int64_t pa, const Reader& b,
                               std::int64_t pb, std::int64_t k) {
-    const std::int64_t both = std::min({pa, pb, k + 1});
-    while (n.done < both) n.push(Combine(a.at(n.done), b.at(n.done)));
     while (n.done <= k) {
       const std::int64_t i = n.done;
       const bool ka = i < pa, kb = i < pb;

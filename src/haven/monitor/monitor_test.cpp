@@ -484,10 +484,10 @@ TEST(MonitorSemantics, EveryOperatorAloneMatchesTheReferenceWhenItsRingsWrap) {
       {7, 1, 64, 100, 13});
 }
 
-// The connectives over lagging operands decide the steps where both operands are known in one
-// run (advance_lagging): operands that catch up in bursts (G's false verdicts, F's true ones),
-// [0,0] windows, a window longer than the trace (nothing known before finish()), unknown inputs,
-// and traces that end mid-window; step by step and in blocks that end mid-burst.
+// The connectives over lagging operands (advance_lagging): operands that catch up in bursts (G's
+// false verdicts, F's true ones), [0,0] windows, a window longer than the trace (nothing known
+// before finish()), unknown inputs, and traces that end mid-window; step by step and in blocks
+// that end mid-burst.
 TEST(MonitorSemantics, LaggingConnectivesMatchTheReferenceWhenTheirOperandsCatchUp) {
   const char* formulas[] = {"G[0,3] p && F[1,5] q",  "G[0,0] p && F[0,0] q",
                             "G[2,6] p xor F[0,3] q", "(p U[0,4] q) || G[1,2] p",
