@@ -1026,23 +1026,52 @@ struct Monitor::Impl {
   // Stage 3 for steps [base, base + count): the verdicts each step decided, in the order and
   // with the decision step a step-at-a-time run reports them; then the test results. at_end:
   // the verdicts finish() decides (base = the last step, count 1), stamped with steps().
+  // kInPlace (blocks of more than one step): the verdicts are written in place, the block's
+  // count being known before (each formula's count after the block's last step), and each
+  // formula's first verdict of a step is written whether or not there is one and kept only if
+  // there is (most formula-steps decide zero or one verdict: no branch on that), into one spare
+  // entry at the end. A block of one step appends them (sizing the vector twice a step costs
+  // more than it saves there).
+  template <bool kInPlace>
   void report_block(std::int64_t base, std::int64_t count, bool at_end) {
+    auto done_after = [&](const TNode& top, std::int64_t t) {
+      return base + (top.done_at != nullptr ? top.done_at[t] : t + 1);
+    };
+    std::size_t w = verdicts.size();
+    if constexpr (kInPlace) {
+      std::size_t total = 0;
+      for (std::size_t f = 0; f < formula_top.size(); ++f)
+        total += static_cast<std::size_t>(done_after(tnodes[formula_top[f]], count - 1) -
+                                          formula_reported[f]);
+      verdicts.resize(w + total + 1);
+    }
     for (std::int64_t t = 0; t < count; ++t) {
       const std::int64_t decided = base + t + (at_end ? 1 : 0);
-      const std::size_t first = verdicts.size();
+      const std::size_t first = w;
       for (std::size_t f = 0; f < formula_top.size(); ++f) {
         const TNode& top = tnodes[formula_top[f]];
         const std::uint32_t how = formula_read[f];
-        const std::int64_t done = base + (top.done_at != nullptr ? top.done_at[t] : t + 1);
-        for (std::int64_t s = formula_reported[f]; s < done; ++s)
-          verdicts.push_back({.formula = static_cast<std::uint32_t>(f),
-                              .truth = static_cast<Truth>(through(how, top.get(s))),
-                              .step = s,
-                              .decided = decided});
+        const std::int64_t done = done_after(top, t);
+        auto verdict = [&](std::int64_t s) {
+          return FormulaVerdict{.formula = static_cast<std::uint32_t>(f),
+                                .truth = static_cast<Truth>(through(how, top.get(s))),
+                                .step = s,
+                                .decided = decided};
+        };
+        std::int64_t s = formula_reported[f];
+        if constexpr (kInPlace) {
+          verdicts[w] = verdict(s);
+          w += s < done ? 1 : 0;
+          for (++s; s < done; ++s) verdicts[w++] = verdict(s);
+        } else {
+          for (; s < done; ++s) verdicts.push_back(verdict(s));
+          w = verdicts.size();
+        }
         formula_reported[f] = done;
       }
-      slot_verdicts(first, base + t + 1, decided);
+      slot_verdicts(first, w, base + t + 1, decided);
     }
+    if constexpr (kInPlace) verdicts.resize(w);
   }
 
   // Runs `count` steps; row t is rows[t * stride, (t + 1) * stride).
@@ -1054,10 +1083,11 @@ struct Monitor::Impl {
       k = base + n;
       if (n == 1) {
         advance_block<false, true>(base, 1);
+        report_block<false>(base, 1, false);
       } else {
         advance_block<false, false>(base, n);
+        report_block<true>(base, n, false);
       }
-      report_block(base, n, false);
     }
   }
 
@@ -1091,8 +1121,8 @@ struct Monitor::Impl {
 
   // Turns verdicts[first, end) into results of the tests bound to them, then hands out the
   // records of steps before `upto` that are complete, stamped `decided`.
-  void slot_verdicts(std::size_t first, std::int64_t upto, std::int64_t decided) {
-    for (std::size_t vi = first; formulas_bound && vi < verdicts.size(); ++vi) {
+  void slot_verdicts(std::size_t first, std::size_t end, std::int64_t upto, std::int64_t decided) {
+    for (std::size_t vi = first; formulas_bound && vi < end; ++vi) {
       const FormulaVerdict& v = verdicts[vi];
       for (const std::uint32_t si : formula_slots[v.formula]) {  // the tests bound to it
         Slot& slot = slots[si];
@@ -1290,7 +1320,7 @@ void Monitor::finish() {
   m.finished = true;
   if (m.k > 0) {  // a block of one at the last step, deciding what is open
     m.advance_block<true, true>(m.k - 1, 1);
-    m.report_block(m.k - 1, 1, true);
+    m.report_block<false>(m.k - 1, 1, true);
   }
 }
 
