@@ -3,6 +3,8 @@
 // volume, a south pad behind a fence that needs precision altitude, a north-west pad inside
 // another aircraft's volume, a third pad farther away.
 #include <algorithm>
+#include <functional>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
@@ -736,6 +738,37 @@ RC_GTEST_PROP(SearchProperty, BestWithoutATraceSkipsOnlyWhatCannotWin, ()) {
   RC_ASSERT(lean.status == traced.status);
   RC_ASSERT(testing::same_plan(lean.plan, traced.plan));
   RC_ASSERT(lean.trace.expanded <= traced.trace.expanded);
+}
+
+// Without a trace, best mode validates an incumbent only when something depends on it (a bound,
+// a plan that does not beat it, the end): one that a better plan replaces is never checked.
+// With a checker that refuses some plans (a function of the plan alone), the plan must still be
+// the traced search's, with no more checks and no more refusals.
+RC_GTEST_PROP(SearchProperty, BestWithoutATraceChecksOnlyTheIncumbentsThatMatter, ()) {
+  Case c = random_case();
+  c.options.mode = SearchMode::best;
+  const std::size_t salt = *rc::gen::inRange<std::size_t>(0, 3);
+  const std::size_t every = *rc::gen::inRange<std::size_t>(1, 4);  // 1: refuses everything
+  std::size_t calls = 0;
+  c.options.checker = [&](const Plan& p) {
+    ++calls;
+    std::vector<Rejection> v;
+    const std::size_t h = std::hash<std::string>{}(p.site + "/" + p.route) + p.steps.size() + salt;
+    if (h % every == 0) v.push_back({"test", "refused by the test checker", {}, 0});
+    return v;
+  };
+  const auto traced = c.decide();
+  const std::size_t traced_calls = calls;
+  calls = 0;
+  c.options.trace_cap = 0;
+  const auto lean = c.decide();
+  RC_ASSERT(lean.status == traced.status);
+  RC_ASSERT(testing::same_plan(lean.plan, traced.plan));
+  RC_ASSERT(lean.plan.validated == traced.plan.validated);
+  RC_ASSERT(lean.trace.expanded <= traced.trace.expanded);
+  RC_ASSERT(calls <= traced_calls);
+  RC_CLASSIFY(calls < traced_calls, "fewer checks");
+  RC_ASSERT(lean.validator_rejections <= traced.validator_rejections);
 }
 
 RC_GTEST_PROP(SearchProperty, FirstEqualsTheFirstPlanOfThePapersOrder, ()) {

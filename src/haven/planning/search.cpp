@@ -25,6 +25,9 @@ class Search {
     // also skips what provably cannot beat the best plan so far (`hopeless`). Same plan either
     // way: a property test compares them on random worlds.
     skip_hopeless_ = options.mode == SearchMode::best && options.trace_cap == 0;
+    // Likewise, without a trace an incumbent is validated only when something depends on it
+    // (`settle`): one that a better plan replaces first is never checked.
+    lazy_checks_ = skip_hopeless_ && static_cast<bool>(options.checker);
   }
 
   Decision run() {
@@ -34,6 +37,7 @@ class Search {
     root_diagnoses_ = node_diagnoses(root);
     record_root();
     expand(root, 0);
+    settle();
     if (best_) {
       d.plan = *best_;
       d.status = timed_out_ ? SearchStatus::best_so_far : SearchStatus::found;
@@ -135,18 +139,26 @@ class Search {
 
   // Lower bound on any plan completing `outcome` from `node` (best mode's bound): true when it
   // cannot beat the best plan so far.
-  bool cannot_beat(const Node& node, const Outcome& outcome) const {
-    if (!best_) return false;
+  bool cannot_beat(const Node& node, const Outcome& outcome) {
+    // Against the newest unchecked incumbent first: a plan it cannot prune cannot be pruned by
+    // any plan it was better than (the bound compares whole numbers only).
+    if (!pending_.empty()) {
+      if (!cannot_beat(node, outcome, pending_.back().plan)) return false;
+      settle();
+    }
+    return best_ && cannot_beat(node, outcome, *best_);
+  }
+  bool cannot_beat(const Node& node, const Outcome& outcome, const Plan& incumbent) const {
     const int rank = outcome.terminal ? static_cast<int>(*outcome.terminal) : 0;
     const int goals = rank == 0 ? node.goals_lost + outcome.goals_lost : 0;
     const int diag_ub = node_diagnoses(node) + (outcome.procedure ? 1 : 0) +
                         static_cast<int>(outcome.health ? outcome.health->groups.size()
                                                         : node.health.groups.size());
     const int sev = node.severity + outcome.severity;
-    const int best_rank = static_cast<int>(best_->terminal);
+    const int best_rank = static_cast<int>(incumbent.terminal);
     auto lb = std::make_tuple(rank, goals, -diag_ub, sev);
-    auto bk = std::make_tuple(best_rank, best_rank == 0 ? best_->goals_lost : 0, -best_->diagnoses,
-                              best_->severity);
+    auto bk = std::make_tuple(best_rank, best_rank == 0 ? incumbent.goals_lost : 0,
+                              -incumbent.diagnoses, incumbent.severity);
     return lb > bk;
   }
 
@@ -159,16 +171,29 @@ class Search {
   // that distance needs (it never exceeds what `fly` uses, and adds up over legs), and the time
   // at least length / speed. A candidate at the same place in the order is skipped too: only a
   // strictly better plan replaces the best one.
-  bool hopeless(const Node& node, Terminal terminal, int severity, const Outcome* outcome) const {
-    if (!skip_hopeless_ || fallback_ || !best_) return false;
+  bool hopeless(const Node& node, Terminal terminal, int severity, const Outcome* outcome) {
+    if (!skip_hopeless_ || fallback_) return false;
+    // Against the newest unchecked incumbent first: with finite figures the bound is the plan
+    // order, so what it cannot prune no worse plan prunes either.
+    if (!pending_.empty()) {
+      if (finite_figures(pending_.back().plan) &&
+          !hopeless(node, terminal, severity, outcome, pending_.back().plan))
+        return false;
+      settle();
+    }
+    return best_ && hopeless(node, terminal, severity, outcome, *best_);
+  }
+  bool hopeless(const Node& node, Terminal terminal, int severity, const Outcome* outcome,
+                const Plan& incumbent) const {
+    const Plan* best = &incumbent;
     const int rank = static_cast<int>(terminal);
     const int goals = rank == 0 ? node.goals_lost + (outcome ? outcome->goals_lost : 0) : 0;
     const int diagnoses =
         node_diagnoses(node) - root_diagnoses_ + (outcome && outcome->procedure ? 1 : 0);
     const auto start = std::make_tuple(rank, goals, -diagnoses, node.severity + severity);
-    const int best_rank = static_cast<int>(best_->terminal);
-    const auto best_start = std::make_tuple(best_rank, best_rank == 0 ? best_->goals_lost : 0,
-                                            -best_->diagnoses, best_->severity);
+    const int best_rank = static_cast<int>(best->terminal);
+    const auto best_start = std::make_tuple(best_rank, best_rank == 0 ? best->goals_lost : 0,
+                                            -best->diagnoses, best->severity);
     if (start != best_start) return start > best_start;
     if (!outcome) return false;
     double flight_m = 0, speed_mps = 0;
@@ -187,11 +212,11 @@ class Search {
     const double duration_min_s =
         elapsed_s + flight_m / speed_mps - 1e-9 * (std::abs(node.state.t_s) + 1) - 1e-6;
     if (!(flight_m > 0 && speed_mps > 0) || !std::isfinite(margin_max) ||
-        !std::isfinite(duration_min_s) || !std::isfinite(best_->energy_margin) ||
-        !std::isfinite(best_->duration_s))
+        !std::isfinite(duration_min_s) || !std::isfinite(best->energy_margin) ||
+        !std::isfinite(best->duration_s))
       return false;
-    if (margin_max != best_->energy_margin) return margin_max < best_->energy_margin;
-    return duration_min_s >= best_->duration_s;
+    if (margin_max != best->energy_margin) return margin_max < best->energy_margin;
+    return duration_min_s >= best->duration_s;
   }
 
   static int node_diagnoses(const Node& node) {
@@ -322,8 +347,18 @@ class Search {
     p.start_soc = root_->battery.soc_nominal;
     p.start_soc_pessimistic = root_->battery.soc_pessimistic;
     p.start_ground_speed_mps = problem_.state.ground_speed_mps;
-    if (options_.mode == SearchMode::best && best_ && !better(p, *best_)) {
+    // Untraced best mode keeps a plan better than every incumbent so far unchecked while nothing
+    // depends on it (`settle`); only with finite figures, where the plan order is transitive.
+    const bool lazy = lazy_checks_ && !fallback_ && p.terminal != Terminal::parachute &&
+                      finite_figures(p) && (!best_ || finite_figures(*best_));
+    if (!pending_.empty() && (!lazy || !better(p, pending_.back().plan))) settle();
+    if (options_.mode == SearchMode::best && pending_.empty() && best_ && !better(p, *best_)) {
       set_verdict(id, Verdict::accepted);
+      return;
+    }
+    if (lazy) {
+      set_verdict(id, Verdict::accepted);
+      pending_.push_back({std::move(p), path_nodes_, id});
       return;
     }
     if (options_.checker && p.terminal != Terminal::parachute) {
@@ -341,6 +376,32 @@ class Search {
     best_ = std::move(p);
     best_nodes_ = path_nodes_;
     if (options_.mode == SearchMode::first || fallback_) stop_ = true;
+  }
+
+  static bool finite_figures(const Plan& p) {
+    return std::isfinite(p.energy_margin) && std::isfinite(p.duration_s);
+  }
+
+  // Validates the unchecked incumbents, newest first, until one passes: it becomes the best
+  // plan (each was better than the one before, so the eager search would have ended with the
+  // newest that passes, or with the best plan before them all).
+  void settle() {
+    while (!pending_.empty()) {
+      Pending c = std::move(pending_.back());
+      pending_.pop_back();
+      auto violations = options_.checker(c.plan);
+      if (!violations.empty()) {
+        ++validator_rejections_;
+        Rejection r = violations.front();
+        r.check = "validator:" + r.check;
+        set_verdict(c.id, Verdict::rejected, r);
+        continue;
+      }
+      c.plan.validated = true;
+      best_ = std::move(c.plan);
+      best_nodes_ = std::move(c.nodes);
+      pending_.clear();
+    }
   }
 
   void mark_chosen() {
@@ -362,12 +423,19 @@ class Search {
   std::vector<std::string> path_schemas_;
   std::vector<std::size_t> path_nodes_;
   std::optional<Plan> best_;
+  struct Pending {
+    Plan plan;
+    std::vector<std::size_t> nodes;
+    std::size_t id = 0;
+  };
+  std::vector<Pending> pending_;  // unchecked incumbents, each better than the one before
   std::vector<std::size_t> best_nodes_;
   std::optional<Node> root_;
   std::size_t evaluated_ = 0;
   std::size_t validator_rejections_ = 0;
   int root_diagnoses_ = 0;
   bool skip_hopeless_ = false;
+  bool lazy_checks_ = false;
   bool stop_ = false;
   bool timed_out_ = false;
   bool fallback_ = false;
