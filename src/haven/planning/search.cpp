@@ -357,6 +357,9 @@ class Search {
       return;
     }
     if (lazy) {
+      // Bounded: after a run of improvements the newest ones are checked, so the search holds
+      // the active path and a few plans, never one plan per improvement.
+      if (pending_.size() >= kMaxUncheckedIncumbents) settle();
       set_verdict(id, Verdict::accepted);
       pending_.push_back({std::move(p), path_nodes_, id});
       return;
@@ -428,6 +431,7 @@ class Search {
     std::vector<std::size_t> nodes;
     std::size_t id = 0;
   };
+  static constexpr std::size_t kMaxUncheckedIncumbents = 8;
   std::vector<Pending> pending_;  // unchecked incumbents, each better than the one before
   std::vector<std::size_t> best_nodes_;
   std::optional<Node> root_;
