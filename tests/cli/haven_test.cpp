@@ -1,7 +1,6 @@
+#include "tests/cli/run_haven.hpp"
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-
-#include "tests/cli/run_haven.hpp"
 
 namespace haven::testing {
 namespace {

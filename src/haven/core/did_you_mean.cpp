@@ -22,7 +22,8 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
   return d[a.size()][b.size()];
 }
 
-std::optional<std::string> closest_name(std::string_view wanted, std::span<const std::string> known) {
+std::optional<std::string> closest_name(std::string_view wanted,
+                                        std::span<const std::string> known) {
   const std::size_t limit = std::max<std::size_t>(1, wanted.size() / 3);
   std::optional<std::string> best;
   std::size_t best_distance = limit + 1;

@@ -10,7 +10,8 @@ namespace haven::core {
 
 std::size_t edit_distance(std::string_view a, std::string_view b);
 
-std::optional<std::string> closest_name(std::string_view wanted, std::span<const std::string> known);
+std::optional<std::string> closest_name(std::string_view wanted,
+                                        std::span<const std::string> known);
 
 // "did you mean 'x'?" or "" — ready for Diagnostic::hint.
 std::string did_you_mean(std::string_view wanted, std::span<const std::string> known);

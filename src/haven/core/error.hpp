@@ -19,8 +19,8 @@ enum class ErrorKind {
 
 struct Error {
   ErrorKind kind = ErrorKind::internal;
-  std::string message;   // one line for the user
-  Diagnostics details;   // every located problem, when there are several
+  std::string message;  // one line for the user
+  Diagnostics details;  // every located problem, when there are several
 };
 
 template <typename T>

@@ -16,7 +16,8 @@ namespace haven::core {
 Result<std::string> read_text_file(const std::filesystem::path& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
-    return fail(ErrorKind::unreadable, fmt::format("{}: is a directory, expected a file", path.string()));
+    return fail(ErrorKind::unreadable,
+                fmt::format("{}: is a directory, expected a file", path.string()));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
@@ -35,8 +36,8 @@ Result<void> write_file_atomically(const std::filesystem::path& path, std::strin
   std::string tmpl = (dir / fmt::format(".{}.tmpXXXXXX", path.filename().string())).string();
   const int fd = ::mkstemp(tmpl.data());
   if (fd < 0) {
-    return fail(ErrorKind::unreadable,
-                fmt::format("{}: cannot create a temporary file: {}", path.string(), std::strerror(errno)));
+    return fail(ErrorKind::unreadable, fmt::format("{}: cannot create a temporary file: {}",
+                                                   path.string(), std::strerror(errno)));
   }
   std::size_t written = 0;
   while (written < content.size()) {
@@ -52,7 +53,8 @@ Result<void> write_file_atomically(const std::filesystem::path& path, std::strin
   }
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
     ::unlink(tmpl.c_str());
-    return fail(ErrorKind::unreadable, fmt::format("{}: flush failed: {}", path.string(), std::strerror(errno)));
+    return fail(ErrorKind::unreadable,
+                fmt::format("{}: flush failed: {}", path.string(), std::strerror(errno)));
   }
   // mkstemp creates 0600; outputs are ordinary files.
   ::chmod(tmpl.c_str(), 0644);

@@ -16,7 +16,6 @@ namespace haven::fml {
 
 namespace {
 
-
 const char* kind_name(GraphNodeKind k) {
   switch (k) {
     case GraphNodeKind::fault: return "a fault";
