@@ -8,9 +8,9 @@
 //   Scaling/W/S/V/lidar_bad: waypoints, landing sites, reserved volumes (one dimension at a time
 //     and the 1,000 × 300 × 10,000 corner), a healthy aircraft (follow the whole plan) and a
 //     LIDAR-BAD one, with the peak heap in use during a decision;
-//   Budget/N/lidar_bad: a decision over 300 sites in best mode with a node budget of N, to show
-//   that the
-//     search's memory does not grow with the nodes it explores.
+//   Budget/N/lidar_bad (and BudgetUnpruned, with a one-node trace, which turns best mode's
+//     pruning off): a decision over 300 sites in best mode with a node budget of N, to show
+//     that the search's memory does not grow with the nodes it explores.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -325,10 +325,11 @@ world::WorldData scaled(int waypoints, int sites, int volumes) {
 
 planning::Decision decide_scaled(const Problem& p, planning::SearchMode mode,
                                  const planning::WorldAirspace& air,
-                                 const planning::EnergyModel& energy, std::size_t max_nodes) {
+                                 const planning::EnergyModel& energy, std::size_t max_nodes,
+                                 std::size_t trace_cap) {
   planning::Options o;
   o.mode = mode;
-  o.trace_cap = 0;
+  o.trace_cap = trace_cap;
   o.budget.max_nodes = max_nodes;
   o.checker = validation::make_checker(p.world, &s1000(), &p.model, &p.health, &p.state,
                                        validation::options_for(s1000()));
@@ -338,11 +339,12 @@ planning::Decision decide_scaled(const Problem& p, planning::SearchMode mode,
 // Time per decision and the peak heap the decision adds above what was live before it (the
 // world, its index and the routers' cache are built beforehand and not counted).
 void run_scaled(benchmark::State& st, const Problem& p, planning::SearchMode mode,
-                std::size_t max_nodes) {
+                std::size_t max_nodes, std::size_t trace_cap = 0) {
   planning::WorldAirspace air(p.world);
   planning::PrognosticsEnergy energy(s1000());
   {
-    auto warm = decide_scaled(p, mode, air, energy, max_nodes);  // fills the routers' cache
+    // Fills the routers' cache.
+    auto warm = decide_scaled(p, mode, air, energy, max_nodes, trace_cap);
     benchmark::DoNotOptimize(warm);
   }
   long long peak = 0;
@@ -351,7 +353,7 @@ void run_scaled(benchmark::State& st, const Problem& p, planning::SearchMode mod
   std::string label;
   for (auto _ : st) {
     const long long base = reset_peak();
-    auto d = decide_scaled(p, mode, air, energy, max_nodes);
+    auto d = decide_scaled(p, mode, air, energy, max_nodes, trace_cap);
     peak = std::max(peak, g_peak_bytes.load() - base);
     g_counting = false;
     expanded = d.trace.expanded;
@@ -392,6 +394,21 @@ void Budget(benchmark::State& st) {
              static_cast<std::size_t>(st.range(0)));
 }
 BENCHMARK(Budget)
+    ->ArgNames({"max_nodes", "lidar_bad"})
+    ->ArgsProduct({{10, 100, 1000, 10000}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+
+// The same with a trace of one node: best mode then judges every candidate (its pruning works
+// only without a trace), so the search explores thousands of nodes while the trace stays one
+// node — what the peak heap shows is the search's own memory.
+void BudgetUnpruned(benchmark::State& st) {
+  static const Problem healthy = make(scaled(10, 300, 10), false);
+  static const Problem lidar_bad = make(scaled(10, 300, 10), true);
+  run_scaled(st, st.range(1) ? lidar_bad : healthy, planning::SearchMode::best,
+             static_cast<std::size_t>(st.range(0)), 1);
+}
+BENCHMARK(BudgetUnpruned)
     ->ArgNames({"max_nodes", "lidar_bad"})
     ->ArgsProduct({{10, 100, 1000, 10000}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
