@@ -117,7 +117,8 @@ std::optional<Rejection> is_safe(const Context& ctx, const Node& node, const Leg
 
 std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const Node& node,
                                                      const Outcome& outcome,
-                                                     std::string_view schema) {
+                                                     std::string_view schema,
+                                                     ClimbOutMemo* climb_out) {
   Prediction pred;
   pred.node = node;
   Node& x = pred.node;
@@ -196,7 +197,28 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
             Position up = x.state.position;
             up.alt_amsl_m += floor - here_agl + 0.5;
             LegFlags climb{outcome.emergency, true, escaping, false};
-            if (auto r = fly(up, 0, climb, 0)) return std::unexpected(*r);
+            auto* memo = climb_out ? &climb_out->by_emergency[outcome.emergency ? 1 : 0] : nullptr;
+            if (memo && *memo) {
+              if ((*memo)->rejection) return std::unexpected(*(*memo)->rejection);
+              // Only what `fly` changes: the node's own fields (mode, tags, …) stay this
+              // candidate's.
+              x.state.position = (*memo)->position;
+              x.state.t_s = (*memo)->t_s;
+              x.state.ground_speed_mps = (*memo)->ground_speed_mps;
+              x.battery = (*memo)->battery;
+              pred.polyline.push_back(x.state.position);
+            } else {
+              auto r = fly(up, 0, climb, 0);
+              if (memo) {
+                memo->emplace();
+                (*memo)->rejection = r;
+                (*memo)->position = x.state.position;
+                (*memo)->t_s = x.state.t_s;
+                (*memo)->ground_speed_mps = x.state.ground_speed_mps;
+                (*memo)->battery = x.battery;
+              }
+              if (r) return std::unexpected(*r);
+            }
             Action out;
             out.kind = ActionKind::climb_to;
             out.label = "climb_out";

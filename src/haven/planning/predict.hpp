@@ -20,9 +20,25 @@ struct Prediction {
   std::vector<Position> polyline;  // the positions flown, start first
 };
 
+// The climb out of one node (a start below the height floor: straight up to it before the first
+// leg) is the same for every candidate of that node with the same `emergency`: a memo that the
+// search keeps per node expansion lets the candidates after the first reuse it instead of
+// flying and checking it again. Empty at the start of each expansion; never shared by nodes.
+struct ClimbOutMemo {
+  struct Result {
+    std::optional<Rejection> rejection;  // the climb is unsafe: every such candidate fails
+    Position position;                   // else where, when and how it ends
+    double t_s = 0;
+    double ground_speed_mps = 0;
+    Battery battery;
+  };
+  std::optional<Result> by_emergency[2];
+};
+
 std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const Node& node,
                                                      const Outcome& outcome,
-                                                     std::string_view schema);
+                                                     std::string_view schema,
+                                                     ClimbOutMemo* climb_out = nullptr);
 
 // Whether one straight leg flown by the node's aircraft is safe. `emergency` lifts the own
 // volume; `lift_floor` the height floor (a climb out, a maneuver, the final descent — terrain

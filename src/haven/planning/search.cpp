@@ -48,9 +48,10 @@ class Search {
       // The guaranteed fallback: LI, then P, at the root, whatever the budget says.
       fallback_ = true;
       stop_ = false;
+      ClimbOutMemo climb_out;
       for (const auto& s : schemas_.schemas()) {
         if (s->name() != "LI" && s->name() != "P") continue;
-        try_schema(*s, root, 0);
+        try_schema(*s, root, 0, climb_out);
         if (best_) break;
       }
       if (!best_) {
@@ -250,6 +251,7 @@ class Search {
 
   void expand(const Node& node, std::size_t parent_id) {
     if (static_cast<std::size_t>(node.depth) >= max_depth_) return;
+    ClimbOutMemo climb_out;  // one per node: its candidates share the climb out
     for (const auto& s : schemas_.schemas()) {
       if (stop_) return;
       if (s->root_only() && !node.root) continue;
@@ -267,11 +269,12 @@ class Search {
       }
       if (const auto p = s->prospect(); p && hopeless(node, p->terminal, p->severity, nullptr))
         continue;
-      try_schema(*s, node, parent_id);
+      try_schema(*s, node, parent_id, climb_out);
     }
   }
 
-  void try_schema(const Schema& schema, const Node& node, std::size_t parent_id) {
+  void try_schema(const Schema& schema, const Node& node, std::size_t parent_id,
+                  ClimbOutMemo& climb_out) {
     schema.expand(ctx_, node, [&](Candidate&& c) -> bool {
       if (stop_) return true;
       if (out_of_budget()) {
@@ -293,7 +296,7 @@ class Search {
       }
       if (c.outcome.terminal && hopeless(node, *c.outcome.terminal, c.outcome.severity, &c.outcome))
         return false;
-      auto pred = predict_forward(ctx_, node, c.outcome, schema.name());
+      auto pred = predict_forward(ctx_, node, c.outcome, schema.name(), &climb_out);
       if (c.outcome.terminal || !c.outcome.site.empty())
         if (auto* n = node_of(id)) n->route = pred ? pred->polyline : std::vector<Position>{};
       if (!pred) {

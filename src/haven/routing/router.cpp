@@ -187,6 +187,19 @@ struct Shape {
   std::vector<Point> hole_inners;  // inclusion parts: a point strictly inside each hole
 };
 
+// An A* heap entry; the order is total (f, then node, then parent), so runs are reproducible.
+struct Entry {
+  double f;
+  double g;
+  std::uint32_t node;
+  std::uint32_t parent;
+  bool operator>(const Entry& o) const {
+    if (f != o.f) return f > o.f;
+    if (node != o.node) return node > o.node;
+    return parent > o.parent;
+  }
+};
+
 }  // namespace
 
 struct Router::Impl {
@@ -280,11 +293,20 @@ struct Router::Impl {
     return it->second;
   }
 
+  // The buffers of one query's A* runs and working sets, kept from run to run so that the many
+  // runs of a query (growing working sets, alternatives) allocate only while they grow.
+  // `node_of` holds kNone everywhere between runs (each run resets the entries it set).
+  struct Workspace {
+    std::vector<std::uint32_t> ids, node_of, parent, chain, set_list, hit;
+    std::vector<double> to_goal, best;
+    std::vector<char> closed, in_set;
+    std::vector<Entry> heap;
+  };
   Search shortest(const Point& s, const Point& g, const std::vector<char>& blocked,
-                  SegmentMemo& memo) const;
+                  SegmentMemo& memo, Workspace& work) const;
   Search astar(const Point& s, const Point& g, const std::vector<char>& in_set,
                const std::vector<std::uint32_t>& set_list, const std::vector<char>& blocked,
-               SegmentMemo& memo) const;
+               SegmentMemo& memo, Workspace& work) const;
   // Segment (a, b), whose ends have memo keys ka and kb, enters no keep-out of the working set
   // and stays inside the inclusion.
   bool visible(const Point& a, const Point& b, std::uint32_t ka, std::uint32_t kb,
@@ -449,17 +471,6 @@ bool tangent(const Vertex& v, const Point& w) {
   return !(sp > tol && sn < -tol) && !(sp < -tol && sn > tol);
 }
 
-struct Entry {
-  double f;
-  double g;
-  std::uint32_t node;
-  std::uint32_t parent;
-  bool operator>(const Entry& o) const {
-    if (f != o.f) return f > o.f;
-    if (node != o.node) return node > o.node;
-    return parent > o.parent;
-  }
-};
 }  // namespace
 
 void Router::Impl::index_vertices() {
@@ -505,11 +516,11 @@ void Router::Impl::index_vertices() {
 Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
                                          const std::vector<char>& in_set,
                                          const std::vector<std::uint32_t>& set_list,
-                                         const std::vector<char>& blocked,
-                                         SegmentMemo& memo) const {
+                                         const std::vector<char>& blocked, SegmentMemo& memo,
+                                         Workspace& work) const {
   // Nodes: 0 = start, 1 = goal, 2.. = the usable candidate vertices of the working set.
-  std::vector<std::uint32_t> ids;  // node -> vertex id
-  ids.reserve(vertices.size() + 2);
+  std::vector<std::uint32_t>& ids = work.ids;  // node -> vertex id
+  ids.clear();
   ids.push_back(kNone);
   ids.push_back(kNone);
   auto add_shape = [&](std::uint32_t si) {
@@ -530,9 +541,9 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
     add_shape(static_cast<std::uint32_t>(si));
 
   const std::size_t n = ids.size();
-  std::vector<std::uint32_t> node_of;  // vertex id -> node (with the partner lists)
+  std::vector<std::uint32_t>& node_of = work.node_of;  // vertex id -> node (partner lists)
   if (bitangent_words > 0) {
-    node_of.assign(vertices.size(), kNone);
+    if (node_of.size() != vertices.size()) node_of.assign(vertices.size(), kNone);
     for (std::uint32_t w = 2; w < n; ++w) node_of[ids[w]] = w;
   }
   auto point_of = [&](std::uint32_t node) -> const Point& {
@@ -541,17 +552,28 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
   auto key_of = [&](std::uint32_t node) {
     return node == 0 ? start_key() : node == 1 ? memo.goal : ids[node];
   };
-  std::vector<double> to_goal(n);  // the heuristic, once per node
+  std::vector<double>& to_goal = work.to_goal;  // the heuristic, once per node
+  to_goal.resize(n);
   for (std::uint32_t w = 0; w < n; ++w) to_goal[w] = distance(point_of(w), g);
-  std::vector<double> best(n, kInf);
-  std::vector<std::uint32_t> parent(n, kNone);
-  std::vector<char> closed(n, 0);
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
-  open.push({to_goal[0], 0.0, 0, kNone});
+  std::vector<double>& best = work.best;
+  best.assign(n, kInf);
+  std::vector<std::uint32_t>& parent = work.parent;
+  parent.assign(n, kNone);
+  std::vector<char>& closed = work.closed;
+  closed.assign(n, 0);
+  // A binary heap on the kept buffer, ordered as std::priority_queue with std::greater<>.
+  std::vector<Entry>& open = work.heap;
+  open.clear();
+  auto push = [&](const Entry& e) {
+    open.push_back(e);
+    std::push_heap(open.begin(), open.end(), std::greater<>());
+  };
+  push({to_goal[0], 0.0, 0, kNone});
   Search out;
   while (!open.empty()) {
-    const Entry e = open.top();
-    open.pop();
+    std::pop_heap(open.begin(), open.end(), std::greater<>());
+    const Entry e = open.back();
+    open.pop_back();
     if (closed[e.node]) continue;
     if (e.parent != kNone) {
       const Point& a = point_of(e.parent);
@@ -570,14 +592,14 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
       // bitangent partners among this run's nodes, at the same distances.
       if (!closed[1] && tangent(*uv, g)) {
         const double gw = e.g + distance(u, g);
-        open.push({gw + to_goal[1], gw, 1, e.node});
+        push({gw + to_goal[1], gw, 1, e.node});
       }
       const std::uint32_t c = uv->candidate_index;
       for (std::uint32_t k = partners_begin[c]; k < partners_begin[c + 1]; ++k) {
         const std::uint32_t w = node_of[partners[k].vertex];
         if (w == kNone || closed[w] || w == e.node) continue;
         const double gw = e.g + partners[k].distance_m;
-        open.push({gw + to_goal[w], gw, w, e.node});
+        push({gw + to_goal[w], gw, w, e.node});
       }
       continue;
     }
@@ -591,16 +613,21 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
         if (w >= 2 && !tangent(vertices[ids[w]], u)) continue;
       }
       const double gw = e.g + distance(u, wp);
-      open.push({gw + to_goal[w], gw, w, e.node});
+      push({gw + to_goal[w], gw, w, e.node});
     }
   }
+  if (bitangent_words > 0)
+    for (std::uint32_t w = 2; w < n; ++w) node_of[ids[w]] = kNone;
   out.considered = n;
   if (!closed[1]) return out;
   out.found = true;
   out.length_m = best[1];
-  std::vector<std::uint32_t> chain;
+  std::vector<std::uint32_t>& chain = work.chain;
+  chain.clear();
   for (std::uint32_t v = 1; v != kNone; v = parent[v]) chain.push_back(v);
   std::reverse(chain.begin(), chain.end());
+  out.nodes.reserve(chain.size());
+  out.points.reserve(chain.size());
   for (std::uint32_t node : chain) {
     out.nodes.push_back(ids[node]);
     out.points.push_back(point_of(node));
@@ -609,11 +636,14 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
 }
 
 Router::Impl::Search Router::Impl::shortest(const Point& s, const Point& g,
-                                            const std::vector<char>& blocked,
-                                            SegmentMemo& memo) const {
-  std::vector<char> in_set(shapes.size(), 0);
-  std::vector<std::uint32_t> set_list;
-  std::vector<std::uint32_t> hit;
+                                            const std::vector<char>& blocked, SegmentMemo& memo,
+                                            Workspace& work) const {
+  std::vector<char>& in_set = work.in_set;
+  in_set.assign(shapes.size(), 0);
+  std::vector<std::uint32_t>& set_list = work.set_list;
+  set_list.clear();
+  std::vector<std::uint32_t>& hit = work.hit;
+  hit.clear();
   entered(s, g, start_key(), memo.goal, memo, hit);
   for (;;) {
     for (std::uint32_t i : hit)
@@ -622,7 +652,7 @@ Router::Impl::Search Router::Impl::shortest(const Point& s, const Point& g,
         set_list.push_back(i);
       }
     std::sort(set_list.begin(), set_list.end());
-    Search result = astar(s, g, in_set, set_list, blocked, memo);
+    Search result = astar(s, g, in_set, set_list, blocked, memo, work);
     result.considered = set_list.size();
     if (!result.found) return result;
     hit.clear();
@@ -782,6 +812,7 @@ struct RouteQuery::State {
   bool exit_leg = false;
   std::vector<std::uint32_t> inside;
   Router::Impl::SegmentMemo memo;
+  Router::Impl::Workspace work;
   struct Candidate {
     Router::Impl::Search search;
     std::vector<char> blocked;
@@ -880,7 +911,7 @@ void RouteQuery::State::begin(Point from_point, Point to_point) {
 
   memo.goal = m.goal_key_for(to);
   std::vector<char> none(m.vertices.size(), 0);
-  Router::Impl::Search best = m.shortest(start, to, none, memo);
+  Router::Impl::Search best = m.shortest(start, to, none, memo, work);
   searches = 1;
   polygons_considered = best.considered;
   if (!best.found) {
@@ -937,7 +968,7 @@ void RouteQuery::State::expand(const Candidate& c) {
       if (v != kNone && m.vertices[v].shape == shape) next[v] = 1;
     if (std::find(tried.begin(), tried.end(), next) != tried.end()) continue;
     tried.push_back(next);
-    Router::Impl::Search s = m.shortest(start, to, next, memo);
+    Router::Impl::Search s = m.shortest(start, to, next, memo, work);
     ++searches;
     polygons_considered = std::max(polygons_considered, s.considered);
     if (s.found) pool.push_back({std::move(s), std::move(next)});
