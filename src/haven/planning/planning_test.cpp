@@ -370,6 +370,72 @@ TEST(Predict, BelowTheFloorTheFirstLegClimbsOutStraightUp) {
   EXPECT_EQ(q.error().check, "min_agl");
 }
 
+// The search keeps one ClimbOutMemo per node expansion: every candidate after the first takes the
+// climb out from it. The predictions must be the ones made without it, for both values of
+// `emergency`, for a climb that is refused too; and the memo must really be what is read.
+TEST(Predict, ACandidateTakingTheClimbOutFromTheMemoPredictsWhatItWouldWithout) {
+  Case c;
+  c.lidar_bad();
+  auto root = root_node(c.problem());
+  auto ctx = c.ctx();
+  auto outcome = [](bool emergency, Position to) {
+    Outcome o;
+    o.emergency = emergency;
+    o.actions.push_back({ActionKind::go_to, "x", to, 0, false});
+    return o;
+  };
+  auto same = [](const std::expected<Prediction, Rejection>& a,
+                 const std::expected<Prediction, Rejection>& b) {
+    ASSERT_EQ(a.has_value(), b.has_value());
+    if (!a) {
+      EXPECT_EQ(a.error().check, b.error().check);
+      EXPECT_EQ(a.error().detail, b.error().detail);
+      EXPECT_EQ(a.error().t_s, b.error().t_s);
+      return;
+    }
+    ASSERT_EQ(a->steps.size(), b->steps.size());
+    for (std::size_t i = 0; i < a->steps.size(); ++i) {
+      EXPECT_EQ(a->steps[i].label, b->steps[i].label);
+      EXPECT_EQ(a->steps[i].position, b->steps[i].position);
+      EXPECT_EQ(a->steps[i].t_s, b->steps[i].t_s);
+      EXPECT_EQ(a->steps[i].soc_fraction, b->steps[i].soc_fraction);
+      EXPECT_EQ(a->steps[i].soc_pessimistic, b->steps[i].soc_pessimistic);
+    }
+    EXPECT_EQ(a->polyline, b->polyline);
+    EXPECT_EQ(a->node.battery, b->node.battery);
+    EXPECT_EQ(a->node.state.t_s, b->node.state.t_s);
+  };
+  ClimbOutMemo memo;
+  const std::vector<Outcome> candidates = {
+      outcome(true, {100, 0, 15}), outcome(false, {100, 0, 15}), outcome(true, {0, 120, 20}),
+      outcome(false, {-50, 30, 12})};
+  for (const auto& o : candidates) {
+    auto with = predict_forward(ctx, root, o, "DA", &memo);
+    auto without = predict_forward(ctx, root, o, "DA");
+    ASSERT_TRUE(without) << without.error().check;
+    ASSERT_EQ(without->steps.front().label, "climb_out");
+    same(with, without);
+  }
+  ASSERT_TRUE(memo.by_emergency[0] && memo.by_emergency[1]);
+  // Read, not recomputed: a memo saying the climb ends elsewhere moves the candidate's step.
+  ClimbOutMemo poisoned = memo;
+  poisoned.by_emergency[1]->position.east_m += 7;
+  auto moved = predict_forward(ctx, root, candidates[0], "DA", &poisoned);
+  ASSERT_TRUE(moved);
+  EXPECT_EQ(moved->steps.front().position.east_m, 7);
+  // A refused climb (a foreign volume right above the start, active now) is refused from the
+  // memo with the same rejection.
+  c.air.foreign.push_back({"above", -5, 5, -5, 5, 6, 100, -1e9, 1e9});
+  ClimbOutMemo refused;
+  for (const auto& o : candidates) {
+    auto with = predict_forward(ctx, root, o, "DA", &refused);
+    auto without = predict_forward(ctx, root, o, "DA");
+    ASSERT_FALSE(without);
+    same(with, without);
+  }
+  ASSERT_TRUE(refused.by_emergency[1] && refused.by_emergency[1]->rejection);
+}
+
 TEST(Predict, OwnVolumeHoldsOutsideEmergencies) {
   Case c;
   auto root = root_node(c.problem());
