@@ -122,6 +122,9 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
   Prediction pred;
   pred.node = node;
   Node& x = pred.node;
+  // A step per action and one more for a climb out (likewise the positions flown).
+  pred.steps.reserve(outcome.actions.size() + 1);
+  pred.polyline.reserve(outcome.actions.size() + 2);
   pred.polyline.push_back(node.state.position);
   bool first_leg = true;
   const bool escaping = node.root && !node.exempt_volumes.empty();

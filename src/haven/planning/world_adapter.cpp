@@ -33,6 +33,13 @@ WorldAirspace::WorldAirspace(const world::World& world, AirspaceOptions options)
     : world_(world), options_(options) {
   for (const auto& v : world_.volumes())
     if (v.kind == world::VolumeKind::own_operating) has_own_volume_ = true;
+  // Fences that a function opens are left out, so a generated route may cross them and the
+  // planner's fence check says which function the crossing needs (the paper's "flying over the
+  // fence would require LIDAR precision navigation").
+  for (const auto& f : world_.fences())
+    if (!f.requires_function.empty())
+      scene_options_.available_functions.insert(f.requires_function);
+  scene_options_.inclusion = routing::InclusionSource::none;
 }
 
 WorldAirspace::~WorldAirspace() = default;
@@ -172,21 +179,16 @@ std::vector<LandingSiteInfo> WorldAirspace::landing_sites(const Position& from) 
 
 std::shared_ptr<const routing::Router> WorldAirspace::router_for(double cruise_amsl_m,
                                                                  double t_s) const {
-  // Fences that a function opens are left out, so a generated route may cross them and the
-  // planner's fence check says which function the crossing needs (the paper's "flying over the
-  // fence would require LIDAR precision navigation").
-  routing::WorldSceneOptions scene_options;
-  for (const auto& f : world_.fences())
-    if (!f.requires_function.empty()) scene_options.available_functions.insert(f.requires_function);
-  scene_options.inclusion = routing::InclusionSource::none;
+  routing::WorldSceneOptions scene_options = scene_options_;
   scene_options.until_s = t_s + options_.horizon_s;
-  const routing::Scene scene =
-      routing::keep_outs_from_world(world_, cruise_amsl_m, t_s, scene_options);
-  std::vector<std::string> key;
-  for (const auto& k : scene.keep_outs) key.push_back(k.id);
+  // The cache is asked every query: its key names the keep-outs without copying one; the scene
+  // (their outlines) is built only for a router not built before.
+  auto key = routing::keep_out_refs(world_, cruise_amsl_m, t_s, scene_options);
   auto it = routers_.find(key);
   if (it == routers_.end()) {
     if (routers_.size() >= std::max<std::size_t>(options_.max_cached_routers, 1)) routers_.clear();
+    const routing::Scene scene =
+        routing::keep_outs_from_world(world_, cruise_amsl_m, t_s, scene_options);
     auto built = routing::Router::build(scene, {options_.route_margin_m});
     std::shared_ptr<const routing::Router> router;
     if (built) router = std::make_shared<const routing::Router>(std::move(*built));

@@ -16,6 +16,7 @@
 #include "haven/planning/types.hpp"
 #include "haven/prognostics/aircraft.hpp"
 #include "haven/routing/router.hpp"
+#include "haven/routing/world_scene.hpp"
 #include "haven/world/world.hpp"
 
 namespace haven::planning {
@@ -60,7 +61,9 @@ class WorldAirspace final : public Airspace {
   bool has_own_volume_ = false;
   // Routers by the set of keep-outs they were built for: built once per set and kept across
   // decisions as long as this airspace lives (they depend on the world, never on the state).
-  mutable std::map<std::vector<std::string>, std::shared_ptr<const routing::Router>> routers_;
+  mutable std::map<std::vector<routing::KeepOutRef>, std::shared_ptr<const routing::Router>>
+      routers_;
+  routing::WorldSceneOptions scene_options_;  // what every router's scene is built with
 };
 
 class PrognosticsEnergy final : public EnergyModel {

@@ -13,36 +13,68 @@ bool band_contains(const world::AltitudeBand& band, double alt_amsl_m) {
 }
 }  // namespace
 
+std::vector<KeepOutRef> keep_out_refs(const world::World& world, double alt_amsl_m, double t_s,
+                                      const WorldSceneOptions& options) {
+  std::vector<KeepOutRef> out;
+  const double until_s = std::max(t_s, options.until_s);
+  for (std::size_t i = 0; i < world.volumes().size(); ++i) {
+    const world::AirspaceVolume& v = world.volumes()[i];
+    if (v.kind == world::VolumeKind::own_operating || !band_contains(v.band, alt_amsl_m) ||
+        !v.window.overlaps(t_s, until_s))
+      continue;
+    out.push_back({KeepOutRef::Kind::volume, static_cast<std::uint32_t>(i)});
+  }
+  for (std::size_t i = 0; i < world.fences().size(); ++i) {
+    const world::Geofence& f = world.fences()[i];
+    if (f.inclusion || !band_contains(f.band, alt_amsl_m)) continue;
+    if (!f.requires_function.empty() && options.available_functions.contains(f.requires_function))
+      continue;
+    out.push_back({KeepOutRef::Kind::fence, static_cast<std::uint32_t>(i)});
+  }
+  if (options.obstacles)
+    for (std::size_t i = 0; i < world.obstacles().size(); ++i)
+      if (world.obstacles()[i].top_amsl_m >= alt_amsl_m)
+        out.push_back({KeepOutRef::Kind::obstacle, static_cast<std::uint32_t>(i)});
+  return out;
+}
+
 Scene keep_outs_from_world(const world::World& world, double alt_amsl_m, double t_s,
                            const WorldSceneOptions& options) {
   Scene scene;
+  for (const KeepOutRef& r : keep_out_refs(world, alt_amsl_m, t_s, options)) {
+    switch (r.kind) {
+      case KeepOutRef::Kind::volume: {
+        const auto& v = world.volumes()[r.index];
+        scene.keep_outs.push_back({v.id, v.footprint.enu_polygon});
+        break;
+      }
+      case KeepOutRef::Kind::fence: {
+        const auto& f = world.fences()[r.index];
+        scene.keep_outs.push_back({f.id, f.footprint.enu_polygon});
+        break;
+      }
+      case KeepOutRef::Kind::obstacle: {
+        const auto& o = world.obstacles()[r.index];
+        scene.keep_outs.push_back({o.id, o.footprint.enu_polygon});
+        break;
+      }
+    }
+  }
   const double until_s = std::max(t_s, options.until_s);
   std::vector<Polygon> inclusions;
   const bool fence_inclusion = options.inclusion == InclusionSource::fences ||
                                options.inclusion == InclusionSource::fences_and_own_volumes;
   const bool own_inclusion = options.inclusion == InclusionSource::own_volumes ||
                              options.inclusion == InclusionSource::fences_and_own_volumes;
-  for (const world::AirspaceVolume& v : world.volumes()) {
-    if (!band_contains(v.band, alt_amsl_m) || !v.window.overlaps(t_s, until_s)) continue;
-    if (v.kind == world::VolumeKind::own_operating) {
-      if (own_inclusion) inclusions.push_back(v.footprint.enu_polygon);
-      continue;
-    }
-    scene.keep_outs.push_back({v.id, v.footprint.enu_polygon});
-  }
-  for (const world::Geofence& f : world.fences()) {
-    if (!band_contains(f.band, alt_amsl_m)) continue;
-    if (f.inclusion) {
-      if (fence_inclusion) inclusions.push_back(f.footprint.enu_polygon);
-      continue;
-    }
-    if (!f.requires_function.empty() && options.available_functions.contains(f.requires_function))
-      continue;
-    scene.keep_outs.push_back({f.id, f.footprint.enu_polygon});
-  }
-  if (options.obstacles)
-    for (const world::Obstacle& o : world.obstacles())
-      if (o.top_amsl_m >= alt_amsl_m) scene.keep_outs.push_back({o.id, o.footprint.enu_polygon});
+  if (own_inclusion)
+    for (const world::AirspaceVolume& v : world.volumes())
+      if (v.kind == world::VolumeKind::own_operating && band_contains(v.band, alt_amsl_m) &&
+          v.window.overlaps(t_s, until_s))
+        inclusions.push_back(v.footprint.enu_polygon);
+  if (fence_inclusion)
+    for (const world::Geofence& f : world.fences())
+      if (f.inclusion && band_contains(f.band, alt_amsl_m))
+        inclusions.push_back(f.footprint.enu_polygon);
   if (!inclusions.empty()) {
     bg::model::multi_polygon<Polygon> area;
     area.push_back(inclusions.front());

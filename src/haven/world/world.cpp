@@ -445,7 +445,7 @@ class Builder {
 };
 
 // The piece of `pieces` that also lies in `[lo, hi]`; nullopt when none is longer than kTouch.
-std::optional<Interval> first_overlap(const std::vector<Interval>& pieces, Interval limit) {
+std::optional<Interval> first_overlap(const detail::Pieces& pieces, Interval limit) {
   for (const Interval& p : pieces) {
     const double a = std::max(p.from, limit.from);
     const double b = std::min(p.to, limit.to);
@@ -615,7 +615,7 @@ void query_segment(const BoxTree& tree, std::size_t count, const FlightPoint& a,
 std::vector<Crossing> World::volumes_crossed(const FlightPoint& a, const FlightPoint& b,
                                              Lookup lookup) const {
   std::vector<Crossing> out;
-  std::vector<Interval> pieces;
+  detail::Pieces pieces;
   query_segment(index_->volumes, data_->volumes.size(), a, b, lookup, [&](std::size_t i) {
     const AirspaceVolume& v = data_->volumes[i];
     Interval limit = linear_within(a.t_s, b.t_s, v.window.start_s, v.window.end_s);
@@ -635,7 +635,7 @@ std::vector<Crossing> World::volumes_crossed(const FlightPoint& a, const FlightP
 std::vector<Crossing> World::fences_crossed(const FlightPoint& a, const FlightPoint& b,
                                             Lookup lookup) const {
   std::vector<Crossing> out;
-  std::vector<Interval> pieces;
+  detail::Pieces pieces;
   auto exclusion = [&](std::size_t i) {
     const Geofence& f = data_->fences[i];
     if (f.inclusion) return;
@@ -654,14 +654,11 @@ std::vector<Crossing> World::fences_crossed(const FlightPoint& a, const FlightPo
     pieces.clear();
     detail::inside_pieces(f.footprint, a.enu, b.enu, pieces);
     // Inside = inside horizontally and within the band; a violation is any gap of that.
-    std::vector<Interval> inside;
-    for (const Interval& p : pieces) {
-      const Interval q = intersect(p, limit);
-      if (q.to - q.from > kTouch) inside.push_back(q);
-    }
     double cursor = 0.0;
     std::optional<Interval> gap;
-    for (const Interval& q : inside) {
+    for (const Interval& p : pieces) {
+      const Interval q = intersect(p, limit);
+      if (!(q.to - q.from > kTouch)) continue;
       if (q.from - cursor > kTouch) {
         gap = Interval{cursor, q.from};
         break;
@@ -679,7 +676,7 @@ std::vector<Crossing> World::fences_crossed(const FlightPoint& a, const FlightPo
 std::vector<Crossing> World::obstacles_hit(const FlightPoint& a, const FlightPoint& b,
                                            Lookup lookup) const {
   std::vector<Crossing> out;
-  std::vector<Interval> pieces;
+  detail::Pieces pieces;
   query_segment(index_->obstacles, data_->obstacles.size(), a, b, lookup, [&](std::size_t i) {
     const Obstacle& o = data_->obstacles[i];
     const Interval limit = linear_within(a.alt_amsl_m, b.alt_amsl_m, -kInf, o.top_amsl_m);

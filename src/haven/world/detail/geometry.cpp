@@ -49,8 +49,7 @@ bool covers(const Footprint& f, const Point2& p) {
   return inside_ring(ring, p.x(), p.y()) || on_ring(ring, p.x(), p.y());
 }
 
-void inside_pieces(const Footprint& f, const Point2& a, const Point2& b,
-                   std::vector<Interval>& pieces) {
+void inside_pieces(const Footprint& f, const Point2& a, const Point2& b, Pieces& pieces) {
   const double dx = b.x() - a.x(), dy = b.y() - a.y();
   if (f.shape == Shape::circle) {
     // |a + s d − c|² = r²
