@@ -302,6 +302,22 @@ struct Router::Impl {
     std::vector<char> closed, in_set;
     std::vector<Entry> heap;
   };
+  // Workspaces outlive their queries: a query takes one of these (or a new one) and gives it back
+  // when it ends, so the planner's queries, a few every decision, stop allocating once warm.
+  // Bounded by the most queries ever alive at once. Guarded: `route` may run concurrently.
+  mutable std::mutex spare_workspaces_mutex;
+  mutable std::vector<std::unique_ptr<Workspace>> spare_workspaces;
+  std::unique_ptr<Workspace> take_workspace() const {
+    const std::lock_guard lock(spare_workspaces_mutex);
+    if (spare_workspaces.empty()) return std::make_unique<Workspace>();
+    auto w = std::move(spare_workspaces.back());
+    spare_workspaces.pop_back();
+    return w;
+  }
+  void give_back(std::unique_ptr<Workspace> w) const {
+    const std::lock_guard lock(spare_workspaces_mutex);
+    spare_workspaces.push_back(std::move(w));
+  }
   Search shortest(const Point& s, const Point& g, const std::vector<char>& blocked,
                   SegmentMemo& memo, Workspace& work) const;
   Search astar(const Point& s, const Point& g, const std::vector<char>& in_set,
@@ -812,7 +828,7 @@ struct RouteQuery::State {
   bool exit_leg = false;
   std::vector<std::uint32_t> inside;
   Router::Impl::SegmentMemo memo;
-  Router::Impl::Workspace work;
+  std::unique_ptr<Router::Impl::Workspace> work = m.take_workspace();
   struct Candidate {
     Router::Impl::Search search;
     std::vector<char> blocked;
@@ -827,6 +843,9 @@ struct RouteQuery::State {
 
   State(const Router::Impl& impl, std::size_t alternatives)
       : m(impl), max_alternatives(alternatives) {}
+  ~State() { m.give_back(std::move(work)); }
+  State(const State&) = delete;
+  State& operator=(const State&) = delete;
 
   void begin(Point from_point, Point to_point);
   Route finish(const Router::Impl::Search& search) const;
@@ -911,7 +930,7 @@ void RouteQuery::State::begin(Point from_point, Point to_point) {
 
   memo.goal = m.goal_key_for(to);
   std::vector<char> none(m.vertices.size(), 0);
-  Router::Impl::Search best = m.shortest(start, to, none, memo, work);
+  Router::Impl::Search best = m.shortest(start, to, none, memo, *work);
   searches = 1;
   polygons_considered = best.considered;
   if (!best.found) {
@@ -968,7 +987,7 @@ void RouteQuery::State::expand(const Candidate& c) {
       if (v != kNone && m.vertices[v].shape == shape) next[v] = 1;
     if (std::find(tried.begin(), tried.end(), next) != tried.end()) continue;
     tried.push_back(next);
-    Router::Impl::Search s = m.shortest(start, to, next, memo, work);
+    Router::Impl::Search s = m.shortest(start, to, next, memo, *work);
     ++searches;
     polygons_considered = std::max(polygons_considered, s.considered);
     if (s.found) pool.push_back({std::move(s), std::move(next)});
