@@ -170,6 +170,10 @@ double thread_cpu_us() {
 void percentiles(benchmark::State& st, std::vector<double> us, const std::string& prefix) {
   std::sort(us.begin(), us.end());
   st.counters[prefix + "median_us"] = us[us.size() / 2];
+  // p90 too: on this VM a decision that meets an interrupt costs a fixed ~20 µs more
+  // (docs/performance/planning.md, session 5), so p99 sits that far above p90 whenever more
+  // than 1 % of the decisions meet one.
+  st.counters[prefix + "p90_us"] = us[us.size() * 90 / 100];
   st.counters[prefix + "p99_us"] = us[us.size() * 99 / 100];
   st.counters[prefix + "max_us"] = us.back();
 }
