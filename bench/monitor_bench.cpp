@@ -3,8 +3,8 @@
 // with intervals up to 1,000 steps, over a 1,000,000-step trace; and the engine memory per
 // formula (docs/performance/monitor.md). Deterministic: fixed seeds. Two paths over the same
 // rows: step() a row at a time (BM_MonitorTrace1M*, the live path) and step_block() over 64
-// rows at a time (BM_MonitorTrace1MBlock*, recorded traces); both generate the rows inside the
-// timed loop.
+// rows at a time (BM_MonitorTrace1MBlock*, recorded traces); both over the same rows, generated
+// once before the timed loops.
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
@@ -101,45 +101,60 @@ struct Bits {
 // Rows per Monitor::step_block call in the batch benchmarks: the engine's own block.
 constexpr std::size_t kBlockRows = 64;
 
+// The trace: kTraceSteps rows of kInputs samples, generated once (a recorded trace is data in
+// memory, so the timed loop measures the monitor, not the generator). Each input stays put most
+// of the time (a recorded trace changes slowly), flipping with probability 1/8 per step.
+constexpr std::int64_t kTraceSteps = 1'000'000;
+const std::vector<Sample>& trace() {
+  static const std::vector<Sample> rows = [] {
+    std::vector<Sample> out(static_cast<std::size_t>(kTraceSteps) * kInputs);
+    Bits bits;
+    std::vector<Sample> row(kInputs);
+    for (std::int64_t s = 0; s < kTraceSteps; ++s) {
+      const std::uint64_t r = bits.next();
+      for (int j = 0; j < kInputs; ++j)
+        if (((r >> (4 * j)) & 7u) == 0) row[j].value = row[j].value != 0 ? 0 : 1;
+      for (auto& x : row) x.status = Status::ok;
+      std::copy(row.begin(), row.end(), out.begin() + static_cast<std::ptrdiff_t>(s * kInputs));
+    }
+    return out;
+  }();
+  return rows;
+}
+
 // `block` = 0: one step() per row (the live path); else step_block() over `block` rows at a
-// time. Either way the rows are generated in the timed loop, the same way.
+// time. Either way over the same pre-generated rows (BM_MonitorStep cycles through them).
 void run_steps(benchmark::State& state, bool one_million, bool bind = false,
                std::size_t block = 0) {
   const int formulas = static_cast<int>(state.range(0));
   const int depth = static_cast<int>(state.range(1));
   Monitor mon = make_monitor(formulas, depth, bind);
+  const std::vector<Sample>& rows = trace();
   std::size_t records = 0;
-  Bits bits;
-  std::vector<Sample> row(kInputs);
-  std::vector<Sample> rows(std::max<std::size_t>(block, 1) * kInputs);
-  std::size_t filled = 0;
   std::int64_t steps = 0;
   std::size_t verdicts = 0;
-  const std::int64_t per_iteration = one_million ? 1'000'000 : 1;
+  const std::int64_t per_iteration = one_million ? kTraceSteps : 1;
   const long allocations_before = g_allocations;
   auto take = [&] {
     verdicts += mon.verdicts().size();
     records += mon.test_records().size();
   };
+  auto row = [&](std::int64_t s, std::size_t n) {
+    return std::span<const Sample>(
+        rows.data() + static_cast<std::size_t>(s % kTraceSteps) * kInputs, n * kInputs);
+  };
   for (auto _ : state) {
-    for (std::int64_t s = 0; s < per_iteration; ++s) {
-      // Each input stays put most of the time (a recorded trace changes slowly), flipping with
-      // probability 1/8.
-      const std::uint64_t r = bits.next();
-      for (int j = 0; j < kInputs; ++j)
-        if (((r >> (4 * j)) & 7u) == 0) row[j].value = row[j].value != 0 ? 0 : 1;
-      for (auto& x : row) x.status = Status::ok;
-      if (block == 0) {
-        mon.step(row);
+    if (block == 0) {
+      for (std::int64_t s = 0; s < per_iteration; ++s) {
+        mon.step(row(steps + s, 1));
         take();
-        continue;
       }
-      std::copy(row.begin(), row.end(),
-                rows.begin() + static_cast<std::ptrdiff_t>(filled * kInputs));
-      if (++filled == block || s + 1 == per_iteration) {
-        mon.step_block(std::span<const Sample>(rows.data(), filled * kInputs), filled);
+    } else {
+      for (std::int64_t s = 0; s < per_iteration; s += static_cast<std::int64_t>(block)) {
+        const auto n = static_cast<std::size_t>(
+            std::min<std::int64_t>(static_cast<std::int64_t>(block), per_iteration - s));
+        mon.step_block(row(steps + s, n), n);
         take();
-        filled = 0;
       }
     }
     steps += per_iteration;
