@@ -1,9 +1,11 @@
 #include "haven/monitor/monitor.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <map>
 
 #include <fmt/format.h>
@@ -192,6 +194,139 @@ struct Reader {
     return base + (done_at != nullptr ? done_at[t] : t + 1);
   }
 };
+
+// ---- word-parallel synchronous nodes
+//
+// A synchronous node emits one verdict per step, so over a block of up to 64 steps its verdicts
+// are two 64-bit masks, bit t for step t: `yes` (true) and `unk` (unknown); neither: false.
+// Within a block the batch path computes them a word at a time — Kleene AND / XOR in a few word
+// operations, H[lo,hi] with window smears and the last positions before the block — and
+// writes them to the node's byte ring, which every reader (lagging kernels, the reports, step())
+// reads as before.
+struct Masks {
+  std::uint64_t yes = 0, unk = 0;
+};
+
+// The low `count` bits (count in [0, 64]; fewer than none: none).
+constexpr std::uint64_t low_bits(std::int64_t count) {
+  return count <= 0 ? 0 : count >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << count) - 1;
+}
+
+// Bit i of each of the 8 bytes of x (in byte order) gathered into bits 0-7: the byte of
+// position 8i lands at bit 56 + i of the product, with no carries between the terms.
+constexpr std::uint64_t gather_bit0(std::uint64_t x) {
+  return ((x & 0x0101010101010101ull) * 0x0102040810204080ull) >> 56;
+}
+// The inverse: bit i of b (0-255) to bit 0 of byte i.
+constexpr std::array<std::uint64_t, 256> kSpread = [] {
+  std::array<std::uint64_t, 256> t{};
+  for (std::uint32_t b = 0; b < 256; ++b)
+    for (std::uint32_t i = 0; i < 8; ++i)
+      if ((b >> i) & 1u) t[b] |= std::uint64_t{1} << (8 * i);
+  return t;
+}();
+static_assert(gather_bit0(0x0100000000000101ull) == 0x83 && kSpread[0x83] == 0x0100000000000101ull);
+
+// Bit t set iff x has a set bit in [t - w, t] (w >= 0): x or-ed with itself shifted by 1..w, in
+// doubling steps; w >= 63: every bit from the lowest set one up.
+constexpr std::uint64_t smear(std::uint64_t x, std::int64_t w) {
+  if (w >= 63) return x & (~x + 1) ? ~((x & (~x + 1)) - 1) : 0;
+  std::int64_t covered = 1;  // x now has bit t set iff the input had one in [t - covered + 1, t]
+  while (covered <= w) {
+    const std::int64_t s = std::min(covered, w + 1 - covered);
+    x |= x << s;
+    covered += s;
+  }
+  return x;
+}
+static_assert(smear(0b1001, 0) == 0b1001 && smear(0b1001, 2) == 0b111111 &&
+              smear(0b100, 70) == ~std::uint64_t{3} && smear(0, 70) == 0);
+
+// The absolute position of the highest set bit of x (bit t: position from + t), or `otherwise`.
+constexpr std::int64_t last_position(std::uint64_t x, std::int64_t from, std::int64_t otherwise) {
+  return x != 0 ? from + 63 - std::countl_zero(x) : otherwise;
+}
+
+// The verdicts of positions [from, from + count) of a child (count <= 64, all emitted), as read
+// through `how`. Positions before 0 (never emitted) are reported false: callers mask them.
+Masks read_masks(const Reader& r, std::int64_t from, std::int64_t count) {
+  const std::int64_t at = from & r.mask;
+  const auto* src = reinterpret_cast<const unsigned char*>(r.buf + at);
+  alignas(8) unsigned char copy[kBlock];
+  if (count != kBlock || at + kBlock > r.mask + 1) {  // short, or wrapping round the ring
+    std::memset(copy, 0, sizeof copy);
+    const std::int64_t first = std::min(count, r.mask + 1 - at);
+    std::memcpy(copy, src, static_cast<std::size_t>(first));
+    std::memcpy(copy + first, r.buf, static_cast<std::size_t>(count - first));
+    src = copy;
+  }
+  Masks m;
+  for (int c = 0; c < 8; ++c) {
+    std::uint64_t x;
+    std::memcpy(&x, src + 8 * c, 8);
+    m.yes |= gather_bit0(x) << (8 * c);
+    m.unk |= gather_bit0(x >> 1) << (8 * c);
+  }
+  const std::uint64_t valid = low_bits(count);
+  m.yes &= valid;
+  m.unk &= valid;
+  if (r.how == kNegated) m.yes = ~(m.yes | m.unk) & valid;
+  return m;
+}
+
+// Emits a synchronous node's verdicts for its next `count` steps (count <= 64) from their masks.
+void push_masks(TNode& n, Masks m, std::int64_t count) {
+  alignas(8) unsigned char bytes[kBlock];
+  for (int c = 0; c < 8; ++c) {
+    const std::uint64_t x = kSpread[(m.yes >> (8 * c)) & 255u] | kSpread[(m.unk >> (8 * c)) & 255u]
+                                                                     << 1;
+    std::memcpy(bytes + 8 * c, &x, 8);
+  }
+  const std::int64_t at = n.done & n.mask;
+  if (count == kBlock && at + kBlock <= n.mask + 1) {
+    std::memcpy(n.buf + at, bytes, kBlock);
+  } else {
+    const std::int64_t first = std::min(count, n.mask + 1 - at);
+    std::memcpy(n.buf + at, bytes, static_cast<std::size_t>(first));
+    std::memcpy(n.buf, bytes + first, static_cast<std::size_t>(count - first));
+  }
+  n.done += count;
+}
+
+// AND / XOR over synchronous operands, steps [base, base + count) at once.
+void and_sync_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base,
+                    std::int64_t count) {
+  const Masks x = read_masks(a, base, count), y = read_masks(b, base, count);
+  const std::uint64_t valid = low_bits(count);
+  const std::uint64_t yes = x.yes & y.yes;
+  const std::uint64_t no = (~(x.yes | x.unk) | ~(y.yes | y.unk)) & valid;
+  push_masks(n, {yes, valid & ~(no | yes)}, count);
+}
+void xor_sync_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base,
+                    std::int64_t count) {
+  const Masks x = read_masks(a, base, count), y = read_masks(b, base, count);
+  const std::uint64_t unk = x.unk | y.unk;
+  push_masks(n, {(x.yes ^ y.yes) & ~unk, unk}, count);
+}
+
+// H[lo,hi] over a synchronous child, steps [base, base + count) at once (what historically_sync
+// does a step at a time): the child position entering the window at step base + t is
+// from + t, from = base - lo; the step is false iff a false child verdict lies in its window
+// [from + t - w, from + t], w = hi - lo — one in this block (smear) or the last one before it
+// (s0, covering the block's first s0 - from + w + 1 steps); else unknown likewise (s1).
+void historically_sync_block(TNode& n, const Reader& c, std::int64_t base, std::int64_t count) {
+  const std::int64_t from = base - n.lo;
+  const Masks m = read_masks(c, from, count);
+  const std::uint64_t steps = low_bits(count);
+  const std::uint64_t valid = steps & ~low_bits(-from);  // positions before 0 hold nothing
+  const std::uint64_t no_bits = ~(m.yes | m.unk) & valid, unk_bits = m.unk & valid;
+  const std::int64_t w = n.hi - n.lo;
+  const std::uint64_t no = (smear(no_bits, w) | low_bits(n.s0 - from + w + 1)) & steps;
+  const std::uint64_t unk = (smear(unk_bits, w) | low_bits(n.s1 - from + w + 1)) & steps & ~no;
+  n.s0 = last_position(no_bits, from, n.s0);
+  n.s1 = last_position(unk_bits, from, n.s1);
+  push_masks(n, {steps & ~(no | unk), unk}, count);
+}
 
 // A reference to a compiled subformula: its node, read negated or not.
 struct TRef {
@@ -747,19 +882,33 @@ struct Monitor::Impl {
       auto sync = [&](auto&& kernel) {
         if (!kAtEnd) each.template operator()<true>(kernel);
       };
+      // A synchronous run with a word-parallel kernel for blocks of more than one step.
+      auto sync_words = [&](auto&& kernel, auto&& block_kernel) {
+        if constexpr (kOne) {
+          sync(kernel);
+        } else {
+          for (std::uint32_t i = run.begin; i != run.end; ++i) {
+            TNode& n = tnodes[i];
+            block_kernel(n, reader(n.c0, n.read0), reader(n.c1, n.read1), base, count);
+          }
+        }
+      };
       auto lagging = [&](auto&& kernel) { each.template operator()<false>(kernel); };
       using R = const Reader&;
       using I = std::int64_t;
       switch (run.op) {
         case TOp::atom: break;  // stage 1 pushed them
         case TOp::and_sync:
-          sync([](TNode& n, R a, R b, I k, I) { n.push(and_bytes(a.at(k), b.at(k))); });
+          sync_words([](TNode& n, R a, R b, I k, I) { n.push(and_bytes(a.at(k), b.at(k))); },
+                     and_sync_block);
           break;
         case TOp::xor_sync:
-          sync([](TNode& n, R a, R b, I k, I) { n.push(xor_bytes(a.at(k), b.at(k))); });
+          sync_words([](TNode& n, R a, R b, I k, I) { n.push(xor_bytes(a.at(k), b.at(k))); },
+                     xor_sync_block);
           break;
         case TOp::historically_sync:
-          sync([](TNode& n, R a, R, I k, I) { historically_sync(n, a, k); });
+          sync_words([](TNode& n, R a, R, I k, I) { historically_sync(n, a, k); },
+                     [](TNode& n, R a, R, I b, I c) { historically_sync_block(n, a, b, c); });
           break;
         case TOp::since_sync:
           sync([](TNode& n, R a, R b, I k, I) { since_sync(n, a, b, k); });

@@ -516,6 +516,55 @@ TEST(MonitorSemantics, LaggingConnectivesMatchTheReferenceWhenTheirOperandsCatch
       {64, 3, 100, 1, 29});
 }
 
+// The synchronous nodes' word-parallel kernels (a block's verdicts as two 64-bit masks): AND /
+// XOR over atoms, read as is and negated, and H / O with windows around a word's width (w = hi -
+// lo of 0, 1, 62, 63, 64, 65, 197) and lo reaching into earlier blocks, alone and nested, on
+// traces of 0-499 steps; in blocks of 64 (aligned to the words, and off by 3 after the first
+// short block), of 1, 29 and 100, against the reference, step by step as well.
+TEST(MonitorSemantics, SynchronousNodesMatchTheReferenceAWordAtATime) {
+  const char* formulas[] = {"p && q",
+                            "!p || q",
+                            "p xor !q",
+                            "p <-> q",
+                            "H[0,0] p",
+                            "O[0,1] p",
+                            "H[1,2] !p",
+                            "H[0,62] p",
+                            "O[0,63] p",
+                            "H[0,64] p",
+                            "H[3,68] q",
+                            "O[64,64] p",
+                            "H[65,262] p",
+                            "O[2,130] (p && q)",
+                            "H[0,5] (p xor q)",
+                            "(p -> q) && H[1,70] q",
+                            "H[0,3] (O[0,2] p && H[1,4] !q)",
+                            "(p && q) xor O[64,65] !p"};
+  std::uint32_t state = 1221u;  // a fixed LCG: the same traces every run
+  auto next = [&] { return (state = state * 1103515245u + 12345u) >> 16; };
+  expect_each_matches_the_reference(
+      formulas, 12,
+      [&](int t) {
+        std::vector<Row> trace;
+        const int length = t < 3 ? t * 40 : 64 + static_cast<int>(next() % 436);
+        // runs of equal values (a window of 64 steps then often holds no event or one), and
+        // now and then a stale sample
+        const std::uint32_t keep = t % 2 == 0 ? 6 : 60;
+        for (int i = 0; i < length; ++i) {
+          Row row;
+          for (int j = 0; j < 2; ++j) {
+            const std::uint32_t v = next() % (keep + 3);
+            const Sample fresh{static_cast<double>(v & 1u), Status::ok};
+            row.push_back(v == keep + 2 ? Sample{0, Status::stale}
+                                        : (i > 0 && v < keep ? trace.back()[j] : fresh));
+          }
+          trace.push_back(row);
+        }
+        return trace;
+      },
+      {64, 64, 3, 64, 64, 1, 29, 100});
+}
+
 TEST(MonitorSemantics, FutureVerdictsComeAsSoonAsDecided) {
   const Spec spec = parse_ok("INPUT p: bool;\nFTSPEC g: G[0,5] p; f: F[0,5] p;\n");
   std::vector<Row> trace(8, Row{{1, Status::ok}});
