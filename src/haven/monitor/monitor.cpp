@@ -242,6 +242,20 @@ constexpr std::uint64_t smear(std::uint64_t x, std::int64_t w) {
 static_assert(smear(0b1001, 0) == 0b1001 && smear(0b1001, 2) == 0b111111 &&
               smear(0b100, 70) == ~std::uint64_t{3} && smear(0, 70) == 0);
 
+// Bit t set iff some seed u <= t is followed by `pass` bits at u + 1, ..., t; `carry`: a seed
+// just before bit 0. Kogge-Stone's occluded fill: after the round of shift s, g holds what is
+// reached within 2s bits and p the positions passing 2s bits in a row.
+constexpr std::uint64_t fill(std::uint64_t seeds, std::uint64_t pass, bool carry) {
+  std::uint64_t g = seeds | (carry ? pass & 1u : 0u), p = pass;
+  for (int s = 1; s < 64; s *= 2) {
+    g |= p & (g << s);
+    p &= p << s;
+  }
+  return g;
+}
+static_assert(fill(0b10, ~0b1000000ull, false) == 0b111110 && fill(0, 0b11, true) == 0b11 &&
+              fill(0b1, 0, false) == 0b1);
+
 // The absolute position of the highest set bit of x (bit t: position from + t), or `otherwise`.
 constexpr std::int64_t last_position(std::uint64_t x, std::int64_t from, std::int64_t otherwise) {
   return x != 0 ? from + 63 - std::countl_zero(x) : otherwise;
@@ -326,6 +340,41 @@ void historically_sync_block(TNode& n, const Reader& c, std::int64_t base, std::
   n.s0 = last_position(no_bits, from, n.s0);
   n.s1 = last_position(unk_bits, from, n.s1);
   push_masks(n, {steps & ~(no | unk), unk}, count);
+}
+
+// p S[lo,hi] q over synchronous children, steps [base, base + count) at once (what since_sync
+// does a step at a time). The step k = base + t is true iff the last q-true up to k - lo (s2(t))
+// lies in [k - hi, ...] and is not before the last p-not-true up to k (s1(t)); with p read at
+// base + t and q at from + t, from = base - lo:
+//  * s2(t) >= k - hi: a q-true in [from + t - w, from + t], w = hi - lo (as in H);
+//  * no p-not-true in (from + t, k]: none among this block's bits (t - lo, t] (a smear), and
+//    none before the block (s1_prev) after s2(t);
+//  * and none in (s2(t), from + t]: a fill in q's frame from the q-true bits at or after s1_prev,
+//    through the positions without a p-not-true (p's bits shifted up by lo), carrying in
+//    s2_prev >= s1_prev.
+// False iff the same fails for the last q-not-false (s3) and the last p-false (s0); else unknown.
+void since_sync_block(TNode& n, const Reader& p, const Reader& q, std::int64_t base,
+                      std::int64_t count) {
+  const std::int64_t from = base - n.lo, w = n.hi - n.lo;
+  const Masks pm = read_masks(p, base, count), qm = read_masks(q, from, count);
+  const std::uint64_t steps = low_bits(count);
+  const std::uint64_t q_valid = steps & ~low_bits(-from);  // q positions before 0 hold nothing
+  const std::uint64_t p_no = ~(pm.yes | pm.unk) & steps, p_not_yes = ~pm.yes & steps;
+  const std::uint64_t q_yes = qm.yes & q_valid, q_not_no = (qm.yes | qm.unk) & q_valid;
+  auto holds = [&](std::uint64_t qs, std::int64_t q_last, std::uint64_t ps, std::int64_t p_last) {
+    const std::uint64_t in_window = smear(qs, w) | low_bits(q_last - from + w + 1);
+    const std::uint64_t p_near = n.lo == 0 ? 0 : smear(ps, n.lo - 1);
+    const std::uint64_t p_in_q_frame = n.lo < 64 ? ps << n.lo : 0;
+    const std::uint64_t seeds = qs & ~low_bits(p_last - from);
+    return in_window & ~p_near & fill(seeds, ~p_in_q_frame, q_last >= p_last);
+  };
+  const std::uint64_t yes = holds(q_yes, n.s2, p_not_yes, n.s1) & steps;
+  const std::uint64_t not_no = holds(q_not_no, n.s3, p_no, n.s0) & steps;
+  n.s0 = last_position(p_no, base, n.s0);
+  n.s1 = last_position(p_not_yes, base, n.s1);
+  n.s2 = last_position(q_yes, from, n.s2);
+  n.s3 = last_position(q_not_no, from, n.s3);
+  push_masks(n, {yes, not_no & ~yes}, count);
 }
 
 // A reference to a compiled subformula: its node, read negated or not.
@@ -911,7 +960,7 @@ struct Monitor::Impl {
                      [](TNode& n, R a, R, I b, I c) { historically_sync_block(n, a, b, c); });
           break;
         case TOp::since_sync:
-          sync([](TNode& n, R a, R b, I k, I) { since_sync(n, a, b, k); });
+          sync_words([](TNode& n, R a, R b, I k, I) { since_sync(n, a, b, k); }, since_sync_block);
           break;
         case TOp::and_op:
           lagging([base](TNode& n, R a, R b, I k, I t) {

@@ -517,8 +517,9 @@ TEST(MonitorSemantics, LaggingConnectivesMatchTheReferenceWhenTheirOperandsCatch
 }
 
 // The synchronous nodes' word-parallel kernels (a block's verdicts as two 64-bit masks): AND /
-// XOR over atoms, read as is and negated, and H / O with windows around a word's width (w = hi -
-// lo of 0, 1, 62, 63, 64, 65, 197) and lo reaching into earlier blocks, alone and nested, on
+// XOR over atoms, read as is and negated, and H / O and S / T with windows around a word's width
+// (w = hi - lo of 0, 1, 62, 63, 64, 65, 197), lo below, at and above it (p's positions in q's
+// frame, the carries of the last positions), alone and nested, on
 // traces of 0-499 steps; in blocks of 64 (aligned to the words, and off by 3 after the first
 // short block), of 1, 29 and 100, against the reference, step by step as well.
 TEST(MonitorSemantics, SynchronousNodesMatchTheReferenceAWordAtATime) {
@@ -539,7 +540,17 @@ TEST(MonitorSemantics, SynchronousNodesMatchTheReferenceAWordAtATime) {
                             "H[0,5] (p xor q)",
                             "(p -> q) && H[1,70] q",
                             "H[0,3] (O[0,2] p && H[1,4] !q)",
-                            "(p && q) xor O[64,65] !p"};
+                            "(p && q) xor O[64,65] !p",
+                            "p S[0,0] q",
+                            "p S[0,3] q",
+                            "p T[1,2] q",
+                            "p S[0,63] q",
+                            "p S[2,64] q",
+                            "p T[63,64] q",
+                            "p S[64,200] q",
+                            "p S[70,75] q",
+                            "!p S[1,65] (q && p)",
+                            "H[0,2] p S[5,66] O[0,3] q"};
   std::uint32_t state = 1221u;  // a fixed LCG: the same traces every run
   auto next = [&] { return (state = state * 1103515245u + 12345u) >> 16; };
   expect_each_matches_the_reference(
