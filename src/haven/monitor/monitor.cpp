@@ -1267,9 +1267,18 @@ struct Monitor::Impl {
         }
         formula_reported[f] = done;
       }
-      slot_verdicts(first, w, base + t + 1, decided);
+      if (!slots.empty()) slot_verdicts(first, w, base + t + 1, decided);
     }
     if constexpr (kInPlace) verdicts.resize(w);
+    // No tests: every step's record is complete (and empty) at that step.
+    if (slots.empty() && !at_end) {
+      assert(next_record == base);
+      records.resize(records.size() + static_cast<std::size_t>(count));
+      for (auto r = records.end() - count; r != records.end(); ++r) {
+        r->step = next_record++;
+        r->decided = r->step;
+      }
+    }
   }
 
   // Runs `count` steps; row t is rows[t * stride, (t + 1) * stride).

@@ -887,6 +887,36 @@ TEST(MonitorBatch, VerdictsOfABlockComeInStepOrderWithTheirDecisionSteps) {
   EXPECT_EQ(got, want);
 }
 
+// Without tests every step's record is complete, and empty, at that step: step() hands out one
+// a step, step_block() one per row with its own decided step, finish() none.
+TEST(MonitorBatch, WithoutTestsEveryStepHasAnEmptyRecordDecidedAtThatStep) {
+  const Spec spec = parse_ok("INPUT p: bool;\nFTSPEC g: G[0,5] p;\n");
+  const std::vector<Row> trace(150, Row{{1, Status::ok}});
+  for (const bool batch : {false, true}) {
+    auto mon = Monitor::create(spec);
+    ASSERT_TRUE(mon.has_value());
+    std::vector<std::pair<std::int64_t, std::int64_t>> got;
+    auto collect = [&] {
+      for (const auto& r : mon->test_records()) {
+        EXPECT_TRUE(r.results.empty());
+        got.emplace_back(r.step, r.decided);
+      }
+    };
+    const std::size_t blocks[] = {1, 64, 3, 70, 12};
+    for (std::size_t at = 0, b = 0; at < trace.size(); ++b) {
+      const std::size_t n = batch ? std::min(blocks[b % 5], trace.size() - at) : 1;
+      mon->step_block(rows_of(trace, at, n), n);
+      collect();
+      at += n;
+    }
+    mon->finish();
+    collect();
+    std::vector<std::pair<std::int64_t, std::int64_t>> want;
+    for (std::int64_t i = 0; i < 150; ++i) want.emplace_back(i, i);
+    EXPECT_EQ(got, want) << (batch ? "step_block" : "step");
+  }
+}
+
 TEST(MonitorMemory, StateDoesNotGrowWithTheTrace) {
   auto spec = parse_spec("INPUT p, q: bool;\nFTSPEC f: G[0,100] (p U[0,50] q);\n", "m.mon");
   ASSERT_TRUE(spec.has_value());
