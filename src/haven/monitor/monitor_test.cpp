@@ -484,6 +484,32 @@ TEST(MonitorSemantics, EveryOperatorAloneMatchesTheReferenceWhenItsRingsWrap) {
       {7, 1, 64, 100, 13});
 }
 
+// Traces over p, q from a fixed LCG (the same traces every run), mostly known and slowly
+// changing: each input keeps its last value with `keep` chances in keep + 3, else takes a fresh
+// 0 or 1 (2 chances) or is stale (1).
+class SlowTraces {
+ public:
+  explicit SlowTraces(std::uint32_t seed) : state_(seed) {}
+  std::uint32_t next() { return (state_ = state_ * 1103515245u + 12345u) >> 16; }
+  std::vector<Row> make(int length, std::uint32_t keep) {
+    std::vector<Row> trace;
+    for (int i = 0; i < length; ++i) {
+      Row row;
+      for (int j = 0; j < 2; ++j) {
+        const std::uint32_t v = next() % (keep + 3);
+        const Sample fresh{static_cast<double>(v & 1u), Status::ok};
+        row.push_back(v == keep + 2 ? Sample{0, Status::stale}
+                                    : (i > 0 && v < keep ? trace.back()[j] : fresh));
+      }
+      trace.push_back(row);
+    }
+    return trace;
+  }
+
+ private:
+  std::uint32_t state_;
+};
+
 // The connectives over lagging operands (advance_lagging): operands that catch up in bursts (G's
 // false verdicts, F's true ones), [0,0] windows, a window longer than the trace (nothing known
 // before finish()), unknown inputs, and traces that end mid-window; step by step and in blocks
@@ -493,25 +519,11 @@ TEST(MonitorSemantics, LaggingConnectivesMatchTheReferenceWhenTheirOperandsCatch
                             "G[2,6] p xor F[0,3] q", "(p U[0,4] q) || G[1,2] p",
                             "F[1,3] p -> G[0,2] q",  "G[0,400] p && q",
                             "q xor F[0,500] p",      "(G[0,2] p && F[0,4] q) <-> H[0,3] q"};
-  std::uint32_t state = 2026u;  // a fixed LCG: the same traces every run
-  auto next = [&] { return (state = state * 1103515245u + 12345u) >> 16; };
+  SlowTraces traces(2026u);
   expect_each_matches_the_reference(
       formulas, 24,
       [&](int t) {
-        std::vector<Row> trace;
-        const int length = t < 4 ? t * 3 : 40 + static_cast<int>(next() % 260);
-        for (int i = 0; i < length; ++i) {
-          Row row;
-          for (int j = 0; j < 2; ++j) {
-            // mostly known and slowly changing (6 in 9 keep the last value), now and then stale
-            const std::uint32_t v = next() % 9;
-            const Sample fresh{static_cast<double>(v & 1u), Status::ok};
-            row.push_back(v == 8 ? Sample{0, Status::stale}
-                                 : (i > 0 && v < 6 ? trace.back()[j] : fresh));
-          }
-          trace.push_back(row);
-        }
-        return trace;
+        return traces.make(t < 4 ? t * 3 : 40 + static_cast<int>(traces.next() % 260), 6);
       },
       {64, 3, 100, 1, 29});
 }
@@ -551,27 +563,13 @@ TEST(MonitorSemantics, SynchronousNodesMatchTheReferenceAWordAtATime) {
                             "p S[70,75] q",
                             "!p S[1,65] (q && p)",
                             "H[0,2] p S[5,66] O[0,3] q"};
-  std::uint32_t state = 1221u;  // a fixed LCG: the same traces every run
-  auto next = [&] { return (state = state * 1103515245u + 12345u) >> 16; };
+  SlowTraces traces(1221u);
   expect_each_matches_the_reference(
       formulas, 12,
       [&](int t) {
-        std::vector<Row> trace;
-        const int length = t < 3 ? t * 40 : 64 + static_cast<int>(next() % 436);
-        // runs of equal values (a window of 64 steps then often holds no event or one), and
-        // now and then a stale sample
-        const std::uint32_t keep = t % 2 == 0 ? 6 : 60;
-        for (int i = 0; i < length; ++i) {
-          Row row;
-          for (int j = 0; j < 2; ++j) {
-            const std::uint32_t v = next() % (keep + 3);
-            const Sample fresh{static_cast<double>(v & 1u), Status::ok};
-            row.push_back(v == keep + 2 ? Sample{0, Status::stale}
-                                        : (i > 0 && v < keep ? trace.back()[j] : fresh));
-          }
-          trace.push_back(row);
-        }
-        return trace;
+        // runs of equal values (a window of 64 steps then often holds no event or one)
+        return traces.make(t < 3 ? t * 40 : 64 + static_cast<int>(traces.next() % 436),
+                           t % 2 == 0 ? 6 : 60);
       },
       {64, 64, 3, 64, 64, 1, 29, 100});
 }
