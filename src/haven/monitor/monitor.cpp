@@ -126,6 +126,7 @@ enum class TOp : std::uint8_t {
   and_op,
   xor_op,
   always,
+  always_sync,  // G over a synchronous child: not synchronous itself, but with a faster kernel
   until,
   until_sync,  // U over synchronous operands: not synchronous itself, but with a faster kernel
   historically,
@@ -377,6 +378,36 @@ void since_sync_block(TNode& n, const Reader& p, const Reader& q, std::int64_t b
   push_masks(n, {yes, not_no & ~yes}, count);
 }
 
+// G[lo,hi] over a synchronous child, steps [base, base + count) at once (what advance_always
+// does, reading the child's verdict for step r = base + t at step t): a false verdict at r
+// decides every pending step up to r - lo false, a burst; otherwise the step r - hi closes,
+// unknown iff an unknown lies in its window [r - w, r], w = hi - lo (a smear, with the last
+// unknown before the block), else true (a false there would have decided it before). The value
+// is stored at `done` whether or not a step is decided (that slot holds a verdict older than any
+// reader looks back), so that only a burst branches.
+void always_sync_block(TNode& n, const Reader& c, std::int64_t base, std::int64_t count) {
+  const Masks m = read_masks(c, base, count);
+  const std::uint64_t no = low_bits(count) & ~(m.yes | m.unk);
+  const std::int64_t w = n.hi - n.lo;
+  const std::uint64_t unk_window = smear(m.unk, w) | low_bits(n.s1 - base + w + 1);
+  std::int64_t done = n.done;
+  for (std::int64_t t = 0; t < count; ++t) {
+    const std::int64_t r = base + t;
+    const bool no_now = ((no >> t) & 1u) != 0;
+    const std::int64_t upto = no_now ? r - n.lo + 1 : r - n.hi + 1;  // decided: [done, upto)
+    n.buf[done & n.mask] = static_cast<Truth>(no_now                          ? kNo
+                                              : ((unk_window >> t) & 1u) != 0 ? kUnknown
+                                                                              : kYes);
+    for (std::int64_t j = done + 1; j < upto; ++j) n.buf[j & n.mask] = Truth::no;
+    done = std::max(done, upto);
+    n.done_at[t] = static_cast<std::int32_t>(done - base);
+  }
+  n.done = done;
+  n.s0 = last_position(no, base, n.s0);
+  n.s1 = last_position(m.unk, base, n.s1);
+  n.r0 = base + count;
+}
+
 // A reference to a compiled subformula: its node, read negated or not.
 struct TRef {
   std::uint32_t node = 0;
@@ -617,7 +648,10 @@ struct Monitor::Impl {
       const std::int64_t hb = two ? tnodes[n.c1].horizon : 0;
       const bool children_sync = is_sync(ca.op) && (!two || is_sync(tnodes[n.c1].op));
       switch (n.op) {
-        case TOp::always: n.horizon = ha + n.hi; break;
+        case TOp::always:
+          n.horizon = ha + n.hi;
+          if (children_sync) n.op = TOp::always_sync;
+          break;
         case TOp::until:
           n.horizon = std::max(ha, hb) + n.hi;
           if (children_sync) n.op = TOp::until_sync;
@@ -709,7 +743,8 @@ struct Monitor::Impl {
       const TNode& n = tnodes[i];
       switch (n.op) {
         case TOp::atom: break;
-        case TOp::always: at_least(n.c0, tnodes[n.c0].horizon + 2); break;
+        case TOp::always:
+        case TOp::always_sync: at_least(n.c0, tnodes[n.c0].horizon + 2); break;
         case TOp::until:
         case TOp::until_sync:
           at_least(n.c0, n.horizon - n.lo + 2);
@@ -978,6 +1013,18 @@ struct Monitor::Impl {
           lagging([base](TNode& n, R a, R, I k, I t) {
             advance_always<kAtEnd>(n, a, a.avail(base, t), k);
           });
+          break;
+        case TOp::always_sync:
+          if constexpr (kOne) {
+            lagging([base](TNode& n, R a, R, I k, I t) {
+              advance_always<kAtEnd>(n, a, a.avail(base, t), k);
+            });
+          } else {
+            for (std::uint32_t i = run.begin; i != run.end; ++i) {
+              TNode& n = tnodes[i];
+              always_sync_block(n, reader(n.c0, n.read0), base, count);
+            }
+          }
           break;
         case TOp::until:
           lagging([base](TNode& n, R a, R b, I k, I t) {

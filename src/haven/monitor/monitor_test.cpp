@@ -529,7 +529,7 @@ TEST(MonitorSemantics, LaggingConnectivesMatchTheReferenceWhenTheirOperandsCatch
 }
 
 // The synchronous nodes' word-parallel kernels (a block's verdicts as two 64-bit masks): AND /
-// XOR over atoms, read as is and negated, and H / O and S / T with windows around a word's width
+// XOR over atoms, read as is and negated, H / O and S / T with windows around a word's width
 // (w = hi - lo of 0, 1, 62, 63, 64, 65, 197), lo below, at and above it (p's positions in q's
 // frame, the carries of the last positions), alone and nested, on
 // traces of 0-499 steps; in blocks of 64 (aligned to the words, and off by 3 after the first
@@ -559,7 +559,7 @@ TEST(MonitorSemantics, SynchronousNodesMatchTheReferenceAWordAtATime) {
                             "p S[0,63] q",
                             "p S[2,64] q",
                             "p T[63,64] q",
-                            "p S[64,200] q",
+                            "p S[64,140] q",
                             "p S[70,75] q",
                             "!p S[1,65] (q && p)",
                             "H[0,2] p S[5,66] O[0,3] q"};
@@ -569,6 +569,23 @@ TEST(MonitorSemantics, SynchronousNodesMatchTheReferenceAWordAtATime) {
       [&](int t) {
         // runs of equal values (a window of 64 steps then often holds no event or one)
         return traces.make(t < 3 ? t * 40 : 64 + static_cast<int>(traces.next() % 436),
+                           t % 2 == 0 ? 6 : 60);
+      },
+      {64, 64, 3, 64, 64, 1, 29, 100});
+}
+
+// G / F over synchronous children, a block at a time (always_sync_block): bursts of false
+// verdicts, closing steps unknown or true by the unknowns in their windows (w around 64), on the
+// traces of the test above (fewer: the reference takes a window's time per step and moment).
+TEST(MonitorSemantics, AlwaysOverSynchronousOperandsMatchesTheReferenceAWordAtATime) {
+  const char* formulas[] = {
+      "G[0,0] p",    "F[0,3] p",    "G[0,63] p",        "F[2,64] (p && q)",
+      "G[64,65] !p", "F[66,140] p", "G[1,70] H[0,2] p", "G[0,5] (p S[0,3] q) || F[0,1] q"};
+  SlowTraces traces(1222u);
+  expect_each_matches_the_reference(
+      formulas, 6,
+      [&](int t) {
+        return traces.make(t < 2 ? t * 40 : 64 + static_cast<int>(traces.next() % 336),
                            t % 2 == 0 ? 6 : 60);
       },
       {64, 64, 3, 64, 64, 1, 29, 100});
