@@ -1032,13 +1032,20 @@ struct Monitor::Impl {
           });
           break;
         case TOp::until_sync:
-          lagging([](TNode& n, R a, R b, I k, I) {
-            if (kAtEnd) {
-              advance_until<true>(n, a, k + 1, b, k + 1, k);
-            } else {
-              advance_until_sync(n, a, b, k);
+          if constexpr (kOne) {
+            lagging([](TNode& n, R a, R b, I k, I) {
+              if (kAtEnd) {
+                advance_until<true>(n, a, k + 1, b, k + 1, k);
+              } else {
+                advance_until_sync(n, a, b, k);
+              }
+            });
+          } else {
+            for (std::uint32_t i = run.begin; i != run.end; ++i) {
+              TNode& n = tnodes[i];
+              until_sync_block(n, reader(n.c0, n.read0), reader(n.c1, n.read1), base, count);
             }
-          });
+          }
           break;
         case TOp::historically:
           lagging([base](TNode& n, R a, R, I k, I t) {
@@ -1197,6 +1204,31 @@ struct Monitor::Impl {
       while (n.done <= opened) n.push(kNo);
     } else if (n.done == k - n.hi) {
       n.push(kNo);
+    }
+  }
+
+  // advance_until_sync for steps [base, base + count) at once: the operands' verdicts as masks,
+  // and while no unknown is in reach the pending steps' shared fate with the value stored at
+  // `done` unconditionally (as in always_sync_block), so that only a burst branches.
+  static void until_sync_block(TNode& n, const Reader& p, const Reader& q, std::int64_t base,
+                               std::int64_t count) {
+    const Masks pm = read_masks(p, base, count), qm = read_masks(q, base, count);
+    const std::uint64_t unk = pm.unk | qm.unk;
+    const std::uint64_t decides = qm.yes | (low_bits(count) & ~(pm.yes | pm.unk));  // q or !p
+    for (std::int64_t t = 0; t < count; ++t) {
+      const std::int64_t k = base + t;
+      n.last_unknown = ((unk >> t) & 1u) != 0 ? k : n.last_unknown;
+      if (n.last_unknown >= n.done + n.lo) {
+        advance_until<false>(n, p, k + 1, q, k + 1, k);
+      } else {
+        const bool now = ((decides >> t) & 1u) != 0;
+        const Truth v = ((qm.yes >> t) & 1u) != 0 ? Truth::yes : Truth::no;
+        const std::int64_t upto = now ? k - n.lo + 1 : k - n.hi + 1;  // decided: [done, upto)
+        n.buf[n.done & n.mask] = v;
+        for (std::int64_t j = n.done + 1; j < upto; ++j) n.buf[j & n.mask] = v;
+        n.done = std::max(n.done, upto);
+      }
+      n.done_at[t] = static_cast<std::int32_t>(n.done - base);
     }
   }
 

@@ -574,13 +574,26 @@ TEST(MonitorSemantics, SynchronousNodesMatchTheReferenceAWordAtATime) {
       {64, 64, 3, 64, 64, 1, 29, 100});
 }
 
-// G / F over synchronous children, a block at a time (always_sync_block): bursts of false
-// verdicts, closing steps unknown or true by the unknowns in their windows (w around 64), on the
-// traces of the test above (fewer: the reference takes a window's time per step and moment).
-TEST(MonitorSemantics, AlwaysOverSynchronousOperandsMatchesTheReferenceAWordAtATime) {
-  const char* formulas[] = {
-      "G[0,0] p",    "F[0,3] p",    "G[0,63] p",        "F[2,64] (p && q)",
-      "G[64,65] !p", "F[66,140] p", "G[1,70] H[0,2] p", "G[0,5] (p S[0,3] q) || F[0,1] q"};
+// G / F and U / R over synchronous operands, a block at a time (always_sync_block,
+// until_sync_block): bursts of false (G) or decided (U) verdicts, closing steps unknown or true by
+// the unknowns in their windows (w around 64), U's fallback to its cursor kernel while an unknown
+// is in reach, on the traces of the test above (fewer: the reference takes a window's time per
+// step and moment).
+TEST(MonitorSemantics, FutureOperatorsOverSynchronousOperandsMatchTheReferenceAWordAtATime) {
+  const char* formulas[] = {"G[0,0] p",
+                            "F[0,3] p",
+                            "G[0,63] p",
+                            "F[2,64] (p && q)",
+                            "G[64,65] !p",
+                            "F[66,140] p",
+                            "G[1,70] H[0,2] p",
+                            "G[0,5] (p S[0,3] q) || F[0,1] q",
+                            "p U[0,0] q",
+                            "p U[0,3] q",
+                            "p R[2,64] q",
+                            "p U[63,65] q",
+                            "!p U[1,70] (q && p)",
+                            "p U[0,5] H[0,2] q"};
   SlowTraces traces(1222u);
   expect_each_matches_the_reference(
       formulas, 6,
