@@ -528,12 +528,28 @@ TEST(MonitorSemantics, LaggingConnectivesMatchTheReferenceWhenTheirOperandsCatch
       {64, 3, 100, 1, 29});
 }
 
+// Each formula on `traces` slowly changing traces (SlowTraces(seed)) of 0, 40, 80, ... steps for
+// the first `short_ones`, then of 64 to 64 + spread - 1, with runs of about 6 and 60 equal
+// samples in turn (a window of 64 steps then often holds no event or one): in blocks of 64
+// (aligned to the words, and off by 3 after the first short block), of 1, 29 and 100, against
+// the reference, step by step as well.
+void expect_each_matches_the_reference_a_word_at_a_time(std::span<const char* const> formulas,
+                                                        std::uint32_t seed, int traces,
+                                                        int short_ones, std::uint32_t spread) {
+  SlowTraces slow(seed);
+  expect_each_matches_the_reference(
+      formulas, traces,
+      [&](int t) {
+        return slow.make(t < short_ones ? t * 40 : 64 + static_cast<int>(slow.next() % spread),
+                         t % 2 == 0 ? 6 : 60);
+      },
+      {64, 64, 3, 64, 64, 1, 29, 100});
+}
+
 // The synchronous nodes' word-parallel kernels (a block's verdicts as two 64-bit masks): AND /
 // XOR over atoms, read as is and negated, H / O and S / T with windows around a word's width
 // (w = hi - lo of 0, 1, 62, 63, 64, 65, 197), lo below, at and above it (p's positions in q's
-// frame, the carries of the last positions), alone and nested, on
-// traces of 0-499 steps; in blocks of 64 (aligned to the words, and off by 3 after the first
-// short block), of 1, 29 and 100, against the reference, step by step as well.
+// frame, the carries of the last positions), alone and nested, on traces of 0-499 steps.
 TEST(MonitorSemantics, SynchronousNodesMatchTheReferenceAWordAtATime) {
   const char* formulas[] = {"p && q",
                             "!p || q",
@@ -563,21 +579,13 @@ TEST(MonitorSemantics, SynchronousNodesMatchTheReferenceAWordAtATime) {
                             "p S[70,75] q",
                             "!p S[1,65] (q && p)",
                             "H[0,2] p S[5,66] O[0,3] q"};
-  SlowTraces traces(1221u);
-  expect_each_matches_the_reference(
-      formulas, 12,
-      [&](int t) {
-        // runs of equal values (a window of 64 steps then often holds no event or one)
-        return traces.make(t < 3 ? t * 40 : 64 + static_cast<int>(traces.next() % 436),
-                           t % 2 == 0 ? 6 : 60);
-      },
-      {64, 64, 3, 64, 64, 1, 29, 100});
+  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1221u, 12, 3, 436);
 }
 
 // G / F and U / R over synchronous operands, a block at a time (always_sync_block,
 // until_sync_block): bursts of false (G) or decided (U) verdicts, closing steps unknown or true by
 // the unknowns in their windows (w around 64), U's fallback to its cursor kernel while an unknown
-// is in reach, on the traces of the test above (fewer: the reference takes a window's time per
+// is in reach, on such traces of 0-399 steps (fewer: the reference takes a window's time per
 // step and moment).
 TEST(MonitorSemantics, FutureOperatorsOverSynchronousOperandsMatchTheReferenceAWordAtATime) {
   const char* formulas[] = {"G[0,0] p",
@@ -594,14 +602,7 @@ TEST(MonitorSemantics, FutureOperatorsOverSynchronousOperandsMatchTheReferenceAW
                             "p U[63,65] q",
                             "!p U[1,70] (q && p)",
                             "p U[0,5] H[0,2] q"};
-  SlowTraces traces(1222u);
-  expect_each_matches_the_reference(
-      formulas, 6,
-      [&](int t) {
-        return traces.make(t < 2 ? t * 40 : 64 + static_cast<int>(traces.next() % 336),
-                           t % 2 == 0 ? 6 : 60);
-      },
-      {64, 64, 3, 64, 64, 1, 29, 100});
+  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1222u, 6, 2, 336);
 }
 
 TEST(MonitorSemantics, FutureVerdictsComeAsSoonAsDecided) {
