@@ -1,9 +1,11 @@
 #include "haven/monitor/monitor.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <map>
 
 #include <fmt/format.h>
@@ -124,6 +126,7 @@ enum class TOp : std::uint8_t {
   and_op,
   xor_op,
   always,
+  always_sync,  // G over a synchronous child: not synchronous itself, but with a faster kernel
   until,
   until_sync,  // U over synchronous operands: not synchronous itself, but with a faster kernel
   historically,
@@ -192,6 +195,218 @@ struct Reader {
     return base + (done_at != nullptr ? done_at[t] : t + 1);
   }
 };
+
+// ---- word-parallel synchronous nodes
+//
+// A synchronous node emits one verdict per step, so over a block of up to 64 steps its verdicts
+// are two 64-bit masks, bit t for step t: `yes` (true) and `unk` (unknown); neither: false.
+// Within a block the batch path computes them a word at a time — Kleene AND / XOR in a few word
+// operations, H[lo,hi] with window smears and the last positions before the block — and
+// writes them to the node's byte ring, which every reader (lagging kernels, the reports, step())
+// reads as before.
+struct Masks {
+  std::uint64_t yes = 0, unk = 0;
+};
+
+// The low `count` bits (count in [0, 64]; fewer than none: none).
+constexpr std::uint64_t low_bits(std::int64_t count) {
+  return count <= 0 ? 0 : count >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << count) - 1;
+}
+
+// Bit i of each of the 8 bytes of x (in byte order) gathered into bits 0-7: the byte of
+// position 8i lands at bit 56 + i of the product, with no carries between the terms.
+constexpr std::uint64_t gather_bit0(std::uint64_t x) {
+  return ((x & 0x0101010101010101ull) * 0x0102040810204080ull) >> 56;
+}
+// The inverse: bit i of b (0-255) to bit 0 of byte i.
+constexpr std::array<std::uint64_t, 256> kSpread = [] {
+  std::array<std::uint64_t, 256> t{};
+  for (std::uint32_t b = 0; b < 256; ++b)
+    for (std::uint32_t i = 0; i < 8; ++i)
+      if ((b >> i) & 1u) t[b] |= std::uint64_t{1} << (8 * i);
+  return t;
+}();
+static_assert(gather_bit0(0x0100000000000101ull) == 0x83 && kSpread[0x83] == 0x0100000000000101ull);
+
+// Bit t set iff x has a set bit in [t - w, t] (w >= 0): x or-ed with itself shifted by 1..w, in
+// doubling steps; w >= 63: every bit from the lowest set one up.
+constexpr std::uint64_t smear(std::uint64_t x, std::int64_t w) {
+  if (w >= 63) return x & (~x + 1) ? ~((x & (~x + 1)) - 1) : 0;
+  std::int64_t covered = 1;  // x now has bit t set iff the input had one in [t - covered + 1, t]
+  while (covered <= w) {
+    const std::int64_t s = std::min(covered, w + 1 - covered);
+    x |= x << s;
+    covered += s;
+  }
+  return x;
+}
+static_assert(smear(0b1001, 0) == 0b1001 && smear(0b1001, 2) == 0b111111 &&
+              smear(0b100, 70) == ~std::uint64_t{3} && smear(0, 70) == 0);
+
+// Bit t set iff some seed u <= t is followed by `pass` bits at u + 1, ..., t; `carry`: a seed
+// just before bit 0. Kogge-Stone's occluded fill: after the round of shift s, g holds what is
+// reached within 2s bits and p the positions passing 2s bits in a row.
+constexpr std::uint64_t fill(std::uint64_t seeds, std::uint64_t pass, bool carry) {
+  std::uint64_t g = seeds | (carry ? pass & 1u : 0u), p = pass;
+  for (int s = 1; s < 64; s *= 2) {
+    g |= p & (g << s);
+    p &= p << s;
+  }
+  return g;
+}
+static_assert(fill(0b10, ~0b1000000ull, false) == 0b111110 && fill(0, 0b11, true) == 0b11 &&
+              fill(0b1, 0, false) == 0b1);
+
+// The absolute position of the highest set bit of x (bit t: position from + t), or `otherwise`.
+constexpr std::int64_t last_position(std::uint64_t x, std::int64_t from, std::int64_t otherwise) {
+  return x != 0 ? from + 63 - std::countl_zero(x) : otherwise;
+}
+
+// The verdicts of positions [from, from + count) of a child (count <= 64, all emitted), as read
+// through `how`. Positions before 0 (never emitted) are reported false: callers mask them.
+Masks read_masks(const Reader& r, std::int64_t from, std::int64_t count) {
+  const std::int64_t at = from & r.mask;
+  const auto* src = reinterpret_cast<const unsigned char*>(r.buf + at);
+  alignas(8) unsigned char copy[kBlock];
+  if (count != kBlock || at + kBlock > r.mask + 1) {  // short, or wrapping round the ring
+    std::memset(copy, 0, sizeof copy);
+    const std::int64_t first = std::min(count, r.mask + 1 - at);
+    std::memcpy(copy, src, static_cast<std::size_t>(first));
+    std::memcpy(copy + first, r.buf, static_cast<std::size_t>(count - first));
+    src = copy;
+  }
+  Masks m;
+  for (int c = 0; c < 8; ++c) {
+    std::uint64_t x;
+    std::memcpy(&x, src + 8 * c, 8);
+    m.yes |= gather_bit0(x) << (8 * c);
+    m.unk |= gather_bit0(x >> 1) << (8 * c);
+  }
+  const std::uint64_t valid = low_bits(count);
+  m.yes &= valid;
+  m.unk &= valid;
+  if (r.how == kNegated) m.yes = ~(m.yes | m.unk) & valid;
+  return m;
+}
+
+// Emits a synchronous node's verdicts for its next `count` steps (count <= 64) from their masks.
+void push_masks(TNode& n, Masks m, std::int64_t count) {
+  alignas(8) unsigned char bytes[kBlock];
+  for (int c = 0; c < 8; ++c) {
+    const std::uint64_t x = kSpread[(m.yes >> (8 * c)) & 255u] | kSpread[(m.unk >> (8 * c)) & 255u]
+                                                                     << 1;
+    std::memcpy(bytes + 8 * c, &x, 8);
+  }
+  const std::int64_t at = n.done & n.mask;
+  if (count == kBlock && at + kBlock <= n.mask + 1) {
+    std::memcpy(n.buf + at, bytes, kBlock);
+  } else {
+    const std::int64_t first = std::min(count, n.mask + 1 - at);
+    std::memcpy(n.buf + at, bytes, static_cast<std::size_t>(first));
+    std::memcpy(n.buf, bytes + first, static_cast<std::size_t>(count - first));
+  }
+  n.done += count;
+}
+
+// AND / XOR over synchronous operands, steps [base, base + count) at once.
+void and_sync_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base,
+                    std::int64_t count) {
+  const Masks x = read_masks(a, base, count), y = read_masks(b, base, count);
+  const std::uint64_t valid = low_bits(count);
+  const std::uint64_t yes = x.yes & y.yes;
+  const std::uint64_t no = (~(x.yes | x.unk) | ~(y.yes | y.unk)) & valid;
+  push_masks(n, {yes, valid & ~(no | yes)}, count);
+}
+void xor_sync_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base,
+                    std::int64_t count) {
+  const Masks x = read_masks(a, base, count), y = read_masks(b, base, count);
+  const std::uint64_t unk = x.unk | y.unk;
+  push_masks(n, {(x.yes ^ y.yes) & ~unk, unk}, count);
+}
+
+// H[lo,hi] over a synchronous child, steps [base, base + count) at once (what historically_sync
+// does a step at a time): the child position entering the window at step base + t is
+// from + t, from = base - lo; the step is false iff a false child verdict lies in its window
+// [from + t - w, from + t], w = hi - lo — one in this block (smear) or the last one before it
+// (s0, covering the block's first s0 - from + w + 1 steps); else unknown likewise (s1).
+void historically_sync_block(TNode& n, const Reader& c, std::int64_t base, std::int64_t count) {
+  const std::int64_t from = base - n.lo;
+  const Masks m = read_masks(c, from, count);
+  const std::uint64_t steps = low_bits(count);
+  const std::uint64_t valid = steps & ~low_bits(-from);  // positions before 0 hold nothing
+  const std::uint64_t no_bits = ~(m.yes | m.unk) & valid, unk_bits = m.unk & valid;
+  const std::int64_t w = n.hi - n.lo;
+  const std::uint64_t no = (smear(no_bits, w) | low_bits(n.s0 - from + w + 1)) & steps;
+  const std::uint64_t unk = (smear(unk_bits, w) | low_bits(n.s1 - from + w + 1)) & steps & ~no;
+  n.s0 = last_position(no_bits, from, n.s0);
+  n.s1 = last_position(unk_bits, from, n.s1);
+  push_masks(n, {steps & ~(no | unk), unk}, count);
+}
+
+// p S[lo,hi] q over synchronous children, steps [base, base + count) at once (what since_sync
+// does a step at a time). The step k = base + t is true iff the last q-true up to k - lo (s2(t))
+// lies in [k - hi, ...] and is not before the last p-not-true up to k (s1(t)); with p read at
+// base + t and q at from + t, from = base - lo:
+//  * s2(t) >= k - hi: a q-true in [from + t - w, from + t], w = hi - lo (as in H);
+//  * no p-not-true in (from + t, k]: none among this block's bits (t - lo, t] (a smear), and
+//    none before the block (s1_prev) after s2(t);
+//  * and none in (s2(t), from + t]: a fill in q's frame from the q-true bits at or after s1_prev,
+//    through the positions without a p-not-true (p's bits shifted up by lo), carrying in
+//    s2_prev >= s1_prev.
+// False iff the same fails for the last q-not-false (s3) and the last p-false (s0); else unknown.
+void since_sync_block(TNode& n, const Reader& p, const Reader& q, std::int64_t base,
+                      std::int64_t count) {
+  const std::int64_t from = base - n.lo, w = n.hi - n.lo;
+  const Masks pm = read_masks(p, base, count), qm = read_masks(q, from, count);
+  const std::uint64_t steps = low_bits(count);
+  const std::uint64_t q_valid = steps & ~low_bits(-from);  // q positions before 0 hold nothing
+  const std::uint64_t p_no = ~(pm.yes | pm.unk) & steps, p_not_yes = ~pm.yes & steps;
+  const std::uint64_t q_yes = qm.yes & q_valid, q_not_no = (qm.yes | qm.unk) & q_valid;
+  auto holds = [&](std::uint64_t qs, std::int64_t q_last, std::uint64_t ps, std::int64_t p_last) {
+    const std::uint64_t in_window = smear(qs, w) | low_bits(q_last - from + w + 1);
+    const std::uint64_t p_near = n.lo == 0 ? 0 : smear(ps, n.lo - 1);
+    const std::uint64_t p_in_q_frame = n.lo < 64 ? ps << n.lo : 0;
+    const std::uint64_t seeds = qs & ~low_bits(p_last - from);
+    return in_window & ~p_near & fill(seeds, ~p_in_q_frame, q_last >= p_last);
+  };
+  const std::uint64_t yes = holds(q_yes, n.s2, p_not_yes, n.s1) & steps;
+  const std::uint64_t not_no = holds(q_not_no, n.s3, p_no, n.s0) & steps;
+  n.s0 = last_position(p_no, base, n.s0);
+  n.s1 = last_position(p_not_yes, base, n.s1);
+  n.s2 = last_position(q_yes, from, n.s2);
+  n.s3 = last_position(q_not_no, from, n.s3);
+  push_masks(n, {yes, not_no & ~yes}, count);
+}
+
+// G[lo,hi] over a synchronous child, steps [base, base + count) at once (what advance_always
+// does, reading the child's verdict for step r = base + t at step t): a false verdict at r
+// decides every pending step up to r - lo false, a burst; otherwise the step r - hi closes,
+// unknown iff an unknown lies in its window [r - w, r], w = hi - lo (a smear, with the last
+// unknown before the block), else true (a false there would have decided it before). The value
+// is stored at `done` whether or not a step is decided (that slot holds a verdict older than any
+// reader looks back), so that only a burst branches.
+void always_sync_block(TNode& n, const Reader& c, std::int64_t base, std::int64_t count) {
+  const Masks m = read_masks(c, base, count);
+  const std::uint64_t no = low_bits(count) & ~(m.yes | m.unk);
+  const std::int64_t w = n.hi - n.lo;
+  const std::uint64_t unk_window = smear(m.unk, w) | low_bits(n.s1 - base + w + 1);
+  std::int64_t done = n.done;
+  for (std::int64_t t = 0; t < count; ++t) {
+    const std::int64_t r = base + t;
+    const bool no_now = ((no >> t) & 1u) != 0;
+    const std::int64_t upto = no_now ? r - n.lo + 1 : r - n.hi + 1;  // decided: [done, upto)
+    n.buf[done & n.mask] = static_cast<Truth>(no_now                          ? kNo
+                                              : ((unk_window >> t) & 1u) != 0 ? kUnknown
+                                                                              : kYes);
+    for (std::int64_t j = done + 1; j < upto; ++j) n.buf[j & n.mask] = Truth::no;
+    done = std::max(done, upto);
+    n.done_at[t] = static_cast<std::int32_t>(done - base);
+  }
+  n.done = done;
+  n.s0 = last_position(no, base, n.s0);
+  n.s1 = last_position(m.unk, base, n.s1);
+  n.r0 = base + count;
+}
 
 // A reference to a compiled subformula: its node, read negated or not.
 struct TRef {
@@ -433,7 +648,10 @@ struct Monitor::Impl {
       const std::int64_t hb = two ? tnodes[n.c1].horizon : 0;
       const bool children_sync = is_sync(ca.op) && (!two || is_sync(tnodes[n.c1].op));
       switch (n.op) {
-        case TOp::always: n.horizon = ha + n.hi; break;
+        case TOp::always:
+          n.horizon = ha + n.hi;
+          if (children_sync) n.op = TOp::always_sync;
+          break;
         case TOp::until:
           n.horizon = std::max(ha, hb) + n.hi;
           if (children_sync) n.op = TOp::until_sync;
@@ -525,7 +743,8 @@ struct Monitor::Impl {
       const TNode& n = tnodes[i];
       switch (n.op) {
         case TOp::atom: break;
-        case TOp::always: at_least(n.c0, tnodes[n.c0].horizon + 2); break;
+        case TOp::always:
+        case TOp::always_sync: at_least(n.c0, tnodes[n.c0].horizon + 2); break;
         case TOp::until:
         case TOp::until_sync:
           at_least(n.c0, n.horizon - n.lo + 2);
@@ -747,22 +966,36 @@ struct Monitor::Impl {
       auto sync = [&](auto&& kernel) {
         if (!kAtEnd) each.template operator()<true>(kernel);
       };
+      // A synchronous run with a word-parallel kernel for blocks of more than one step.
+      auto sync_words = [&](auto&& kernel, auto&& block_kernel) {
+        if constexpr (kOne) {
+          sync(kernel);
+        } else {
+          for (std::uint32_t i = run.begin; i != run.end; ++i) {
+            TNode& n = tnodes[i];
+            block_kernel(n, reader(n.c0, n.read0), reader(n.c1, n.read1), base, count);
+          }
+        }
+      };
       auto lagging = [&](auto&& kernel) { each.template operator()<false>(kernel); };
       using R = const Reader&;
       using I = std::int64_t;
       switch (run.op) {
         case TOp::atom: break;  // stage 1 pushed them
         case TOp::and_sync:
-          sync([](TNode& n, R a, R b, I k, I) { n.push(and_bytes(a.at(k), b.at(k))); });
+          sync_words([](TNode& n, R a, R b, I k, I) { n.push(and_bytes(a.at(k), b.at(k))); },
+                     and_sync_block);
           break;
         case TOp::xor_sync:
-          sync([](TNode& n, R a, R b, I k, I) { n.push(xor_bytes(a.at(k), b.at(k))); });
+          sync_words([](TNode& n, R a, R b, I k, I) { n.push(xor_bytes(a.at(k), b.at(k))); },
+                     xor_sync_block);
           break;
         case TOp::historically_sync:
-          sync([](TNode& n, R a, R, I k, I) { historically_sync(n, a, k); });
+          sync_words([](TNode& n, R a, R, I k, I) { historically_sync(n, a, k); },
+                     [](TNode& n, R a, R, I b, I c) { historically_sync_block(n, a, b, c); });
           break;
         case TOp::since_sync:
-          sync([](TNode& n, R a, R b, I k, I) { since_sync(n, a, b, k); });
+          sync_words([](TNode& n, R a, R b, I k, I) { since_sync(n, a, b, k); }, since_sync_block);
           break;
         case TOp::and_op:
           lagging([base](TNode& n, R a, R b, I k, I t) {
@@ -781,19 +1014,38 @@ struct Monitor::Impl {
             advance_always<kAtEnd>(n, a, a.avail(base, t), k);
           });
           break;
+        case TOp::always_sync:
+          if constexpr (kOne) {
+            lagging([base](TNode& n, R a, R, I k, I t) {
+              advance_always<kAtEnd>(n, a, a.avail(base, t), k);
+            });
+          } else {
+            for (std::uint32_t i = run.begin; i != run.end; ++i) {
+              TNode& n = tnodes[i];
+              always_sync_block(n, reader(n.c0, n.read0), base, count);
+            }
+          }
+          break;
         case TOp::until:
           lagging([base](TNode& n, R a, R b, I k, I t) {
             advance_until<kAtEnd>(n, a, a.avail(base, t), b, b.avail(base, t), k);
           });
           break;
         case TOp::until_sync:
-          lagging([](TNode& n, R a, R b, I k, I) {
-            if (kAtEnd) {
-              advance_until<true>(n, a, k + 1, b, k + 1, k);
-            } else {
-              advance_until_sync(n, a, b, k);
+          if constexpr (kOne) {
+            lagging([](TNode& n, R a, R b, I k, I) {
+              if (kAtEnd) {
+                advance_until<true>(n, a, k + 1, b, k + 1, k);
+              } else {
+                advance_until_sync(n, a, b, k);
+              }
+            });
+          } else {
+            for (std::uint32_t i = run.begin; i != run.end; ++i) {
+              TNode& n = tnodes[i];
+              until_sync_block(n, reader(n.c0, n.read0), reader(n.c1, n.read1), base, count);
             }
-          });
+          }
           break;
         case TOp::historically:
           lagging([base](TNode& n, R a, R, I k, I t) {
@@ -955,6 +1207,31 @@ struct Monitor::Impl {
     }
   }
 
+  // advance_until_sync for steps [base, base + count) at once: the operands' verdicts as masks,
+  // and while no unknown is in reach the pending steps' shared fate with the value stored at
+  // `done` unconditionally (as in always_sync_block), so that only a burst branches.
+  static void until_sync_block(TNode& n, const Reader& p, const Reader& q, std::int64_t base,
+                               std::int64_t count) {
+    const Masks pm = read_masks(p, base, count), qm = read_masks(q, base, count);
+    const std::uint64_t unk = pm.unk | qm.unk;
+    const std::uint64_t decides = qm.yes | (low_bits(count) & ~(pm.yes | pm.unk));  // q or !p
+    for (std::int64_t t = 0; t < count; ++t) {
+      const std::int64_t k = base + t;
+      n.last_unknown = ((unk >> t) & 1u) != 0 ? k : n.last_unknown;
+      if (n.last_unknown >= n.done + n.lo) {
+        advance_until<false>(n, p, k + 1, q, k + 1, k);
+      } else {
+        const bool now = ((decides >> t) & 1u) != 0;
+        const Truth v = ((qm.yes >> t) & 1u) != 0 ? Truth::yes : Truth::no;
+        const std::int64_t upto = now ? k - n.lo + 1 : k - n.hi + 1;  // decided: [done, upto)
+        n.buf[n.done & n.mask] = v;
+        for (std::int64_t j = n.done + 1; j < upto; ++j) n.buf[j & n.mask] = v;
+        n.done = std::max(n.done, upto);
+      }
+      n.done_at[t] = static_cast<std::int32_t>(n.done - base);
+    }
+  }
+
   // H[lo,hi] (O through negated reads) over a child that may lag. r0: next child position to
   // read (never beyond i - lo); s0: last position read that was false; s1: last unknown.
   static void advance_historically(TNode& n, const Reader& c, std::int64_t pc, std::int64_t k) {
@@ -1069,9 +1346,18 @@ struct Monitor::Impl {
         }
         formula_reported[f] = done;
       }
-      slot_verdicts(first, w, base + t + 1, decided);
+      if (!slots.empty()) slot_verdicts(first, w, base + t + 1, decided);
     }
     if constexpr (kInPlace) verdicts.resize(w);
+    // No tests: every step's record is complete (and empty) at that step.
+    if (slots.empty() && !at_end) {
+      assert(next_record == base);
+      records.resize(records.size() + static_cast<std::size_t>(count));
+      for (auto r = records.end() - count; r != records.end(); ++r) {
+        r->step = next_record++;
+        r->decided = r->step;
+      }
+    }
   }
 
   // Runs `count` steps; row t is rows[t * stride, (t + 1) * stride).

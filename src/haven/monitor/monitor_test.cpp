@@ -484,6 +484,32 @@ TEST(MonitorSemantics, EveryOperatorAloneMatchesTheReferenceWhenItsRingsWrap) {
       {7, 1, 64, 100, 13});
 }
 
+// Traces over p, q from a fixed LCG (the same traces every run), mostly known and slowly
+// changing: each input keeps its last value with `keep` chances in keep + 3, else takes a fresh
+// 0 or 1 (2 chances) or is stale (1).
+class SlowTraces {
+ public:
+  explicit SlowTraces(std::uint32_t seed) : state_(seed) {}
+  std::uint32_t next() { return (state_ = state_ * 1103515245u + 12345u) >> 16; }
+  std::vector<Row> make(int length, std::uint32_t keep) {
+    std::vector<Row> trace;
+    for (int i = 0; i < length; ++i) {
+      Row row;
+      for (int j = 0; j < 2; ++j) {
+        const std::uint32_t v = next() % (keep + 3);
+        const Sample fresh{static_cast<double>(v & 1u), Status::ok};
+        row.push_back(v == keep + 2 ? Sample{0, Status::stale}
+                                    : (i > 0 && v < keep ? trace.back()[j] : fresh));
+      }
+      trace.push_back(row);
+    }
+    return trace;
+  }
+
+ private:
+  std::uint32_t state_;
+};
+
 // The connectives over lagging operands (advance_lagging): operands that catch up in bursts (G's
 // false verdicts, F's true ones), [0,0] windows, a window longer than the trace (nothing known
 // before finish()), unknown inputs, and traces that end mid-window; step by step and in blocks
@@ -493,27 +519,90 @@ TEST(MonitorSemantics, LaggingConnectivesMatchTheReferenceWhenTheirOperandsCatch
                             "G[2,6] p xor F[0,3] q", "(p U[0,4] q) || G[1,2] p",
                             "F[1,3] p -> G[0,2] q",  "G[0,400] p && q",
                             "q xor F[0,500] p",      "(G[0,2] p && F[0,4] q) <-> H[0,3] q"};
-  std::uint32_t state = 2026u;  // a fixed LCG: the same traces every run
-  auto next = [&] { return (state = state * 1103515245u + 12345u) >> 16; };
+  SlowTraces traces(2026u);
   expect_each_matches_the_reference(
       formulas, 24,
       [&](int t) {
-        std::vector<Row> trace;
-        const int length = t < 4 ? t * 3 : 40 + static_cast<int>(next() % 260);
-        for (int i = 0; i < length; ++i) {
-          Row row;
-          for (int j = 0; j < 2; ++j) {
-            // mostly known and slowly changing (6 in 9 keep the last value), now and then stale
-            const std::uint32_t v = next() % 9;
-            const Sample fresh{static_cast<double>(v & 1u), Status::ok};
-            row.push_back(v == 8 ? Sample{0, Status::stale}
-                                 : (i > 0 && v < 6 ? trace.back()[j] : fresh));
-          }
-          trace.push_back(row);
-        }
-        return trace;
+        return traces.make(t < 4 ? t * 3 : 40 + static_cast<int>(traces.next() % 260), 6);
       },
       {64, 3, 100, 1, 29});
+}
+
+// Each formula on `traces` slowly changing traces (SlowTraces(seed)) of 0, 40, 80, ... steps for
+// the first `short_ones`, then of 64 to 64 + spread - 1, with runs of about 6 and 60 equal
+// samples in turn (a window of 64 steps then often holds no event or one): in blocks of 64
+// (aligned to the words, and off by 3 after the first short block), of 1, 29 and 100, against
+// the reference, step by step as well.
+void expect_each_matches_the_reference_a_word_at_a_time(std::span<const char* const> formulas,
+                                                        std::uint32_t seed, int traces,
+                                                        int short_ones, std::uint32_t spread) {
+  SlowTraces slow(seed);
+  expect_each_matches_the_reference(
+      formulas, traces,
+      [&](int t) {
+        return slow.make(t < short_ones ? t * 40 : 64 + static_cast<int>(slow.next() % spread),
+                         t % 2 == 0 ? 6 : 60);
+      },
+      {64, 64, 3, 64, 64, 1, 29, 100});
+}
+
+// The synchronous nodes' word-parallel kernels (a block's verdicts as two 64-bit masks): AND /
+// XOR over atoms, read as is and negated, H / O and S / T with windows around a word's width
+// (w = hi - lo of 0, 1, 62, 63, 64, 65, 197), lo below, at and above it (p's positions in q's
+// frame, the carries of the last positions), alone and nested, on traces of 0-499 steps.
+TEST(MonitorSemantics, SynchronousNodesMatchTheReferenceAWordAtATime) {
+  const char* formulas[] = {"p && q",
+                            "!p || q",
+                            "p xor !q",
+                            "p <-> q",
+                            "H[0,0] p",
+                            "O[0,1] p",
+                            "H[1,2] !p",
+                            "H[0,62] p",
+                            "O[0,63] p",
+                            "H[0,64] p",
+                            "H[3,68] q",
+                            "O[64,64] p",
+                            "H[65,262] p",
+                            "O[2,130] (p && q)",
+                            "H[0,5] (p xor q)",
+                            "(p -> q) && H[1,70] q",
+                            "H[0,3] (O[0,2] p && H[1,4] !q)",
+                            "(p && q) xor O[64,65] !p",
+                            "p S[0,0] q",
+                            "p S[0,3] q",
+                            "p T[1,2] q",
+                            "p S[0,63] q",
+                            "p S[2,64] q",
+                            "p T[63,64] q",
+                            "p S[64,140] q",
+                            "p S[70,75] q",
+                            "!p S[1,65] (q && p)",
+                            "H[0,2] p S[5,66] O[0,3] q"};
+  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1221u, 12, 3, 436);
+}
+
+// G / F and U / R over synchronous operands, a block at a time (always_sync_block,
+// until_sync_block): bursts of false (G) or decided (U) verdicts, closing steps unknown or true by
+// the unknowns in their windows (w around 64), U's fallback to its cursor kernel while an unknown
+// is in reach, on such traces of 0-399 steps (fewer: the reference takes a window's time per
+// step and moment).
+TEST(MonitorSemantics, FutureOperatorsOverSynchronousOperandsMatchTheReferenceAWordAtATime) {
+  const char* formulas[] = {"G[0,0] p",
+                            "F[0,3] p",
+                            "G[0,63] p",
+                            "F[2,64] (p && q)",
+                            "G[64,65] !p",
+                            "F[66,140] p",
+                            "G[1,70] H[0,2] p",
+                            "G[0,5] (p S[0,3] q) || F[0,1] q",
+                            "p U[0,0] q",
+                            "p U[0,3] q",
+                            "p R[2,64] q",
+                            "p U[63,65] q",
+                            "!p U[1,70] (q && p)",
+                            "p U[0,5] H[0,2] q"};
+  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1222u, 6, 2, 336);
 }
 
 TEST(MonitorSemantics, FutureVerdictsComeAsSoonAsDecided) {
@@ -825,6 +914,36 @@ TEST(MonitorBatch, VerdictsOfABlockComeInStepOrderWithTheirDecisionSteps) {
       {0, 2, Truth::no, 2},  {1, 2, Truth::yes, 3}, {1, 3, Truth::yes, 3}, {1, 4, Truth::yes, 4},
       {1, 5, Truth::yes, 5}, {1, 6, Truth::yes, 6}, {1, 7, Truth::yes, 7}};
   EXPECT_EQ(got, want);
+}
+
+// Without tests every step's record is complete, and empty, at that step: step() hands out one
+// a step, step_block() one per row with its own decided step, finish() none.
+TEST(MonitorBatch, WithoutTestsEveryStepHasAnEmptyRecordDecidedAtThatStep) {
+  const Spec spec = parse_ok("INPUT p: bool;\nFTSPEC g: G[0,5] p;\n");
+  const std::vector<Row> trace(150, Row{{1, Status::ok}});
+  for (const bool batch : {false, true}) {
+    auto mon = Monitor::create(spec);
+    ASSERT_TRUE(mon.has_value());
+    std::vector<std::pair<std::int64_t, std::int64_t>> got;
+    auto collect = [&] {
+      for (const auto& r : mon->test_records()) {
+        EXPECT_TRUE(r.results.empty());
+        got.emplace_back(r.step, r.decided);
+      }
+    };
+    const std::size_t blocks[] = {1, 64, 3, 70, 12};
+    for (std::size_t at = 0, b = 0; at < trace.size(); ++b) {
+      const std::size_t n = batch ? std::min(blocks[b % 5], trace.size() - at) : 1;
+      mon->step_block(rows_of(trace, at, n), n);
+      collect();
+      at += n;
+    }
+    mon->finish();
+    collect();
+    std::vector<std::pair<std::int64_t, std::int64_t>> want;
+    for (std::int64_t i = 0; i < 150; ++i) want.emplace_back(i, i);
+    EXPECT_EQ(got, want) << (batch ? "step_block" : "step");
+  }
 }
 
 TEST(MonitorMemory, StateDoesNotGrowWithTheTrace) {
