@@ -24,15 +24,15 @@ struct Prediction {
 // leg) is the same for every candidate of that node with the same `emergency`: a memo that the
 // search keeps per node expansion lets the candidates after the first reuse it instead of
 // flying and checking it again. Empty at the start of each expansion; never shared by nodes.
+struct ClimbOut {
+  std::optional<Rejection> rejection;  // the climb is unsafe: every such candidate fails
+  Position position;                   // else where, when and how it ends
+  double t_s = 0;
+  double ground_speed_mps = 0;
+  Battery battery;
+};
 struct ClimbOutMemo {
-  struct Result {
-    std::optional<Rejection> rejection;  // the climb is unsafe: every such candidate fails
-    Position position;                   // else where, when and how it ends
-    double t_s = 0;
-    double ground_speed_mps = 0;
-    Battery battery;
-  };
-  std::optional<Result> by_emergency[2];
+  std::optional<ClimbOut> by_emergency[2];
 };
 
 std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const Node& node,
