@@ -308,20 +308,26 @@ void push_masks(TNode& n, Masks m, std::int64_t count) {
   n.done += count;
 }
 
+// Kleene AND / XOR of two blocks of verdicts (positions `valid`).
+Masks and_masks(Masks x, Masks y, std::uint64_t valid) {
+  const std::uint64_t yes = x.yes & y.yes;
+  const std::uint64_t no = (~(x.yes | x.unk) | ~(y.yes | y.unk)) & valid;
+  return {yes, valid & ~(no | yes)};
+}
+Masks xor_masks(Masks x, Masks y) {
+  const std::uint64_t unk = x.unk | y.unk;
+  return {(x.yes ^ y.yes) & ~unk, unk};
+}
+
 // AND / XOR over synchronous operands, steps [base, base + count) at once.
 void and_sync_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base,
                     std::int64_t count) {
-  const Masks x = read_masks(a, base, count), y = read_masks(b, base, count);
-  const std::uint64_t valid = low_bits(count);
-  const std::uint64_t yes = x.yes & y.yes;
-  const std::uint64_t no = (~(x.yes | x.unk) | ~(y.yes | y.unk)) & valid;
-  push_masks(n, {yes, valid & ~(no | yes)}, count);
+  push_masks(n, and_masks(read_masks(a, base, count), read_masks(b, base, count), low_bits(count)),
+             count);
 }
 void xor_sync_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base,
                     std::int64_t count) {
-  const Masks x = read_masks(a, base, count), y = read_masks(b, base, count);
-  const std::uint64_t unk = x.unk | y.unk;
-  push_masks(n, {(x.yes ^ y.yes) & ~unk, unk}, count);
+  push_masks(n, xor_masks(read_masks(a, base, count), read_masks(b, base, count)), count);
 }
 
 // H[lo,hi] over a synchronous child, steps [base, base + count) at once (what historically_sync
@@ -406,6 +412,71 @@ void always_sync_block(TNode& n, const Reader& c, std::int64_t base, std::int64_
   n.s0 = last_position(no, base, n.s0);
   n.s1 = last_position(m.unk, base, n.s1);
   n.r0 = base + count;
+}
+
+// The 8 verdicts at positions [j, j + 8) of a child's ring, as stored (byte i: position j + i).
+std::uint64_t load8(const Reader& r, std::int64_t j) {
+  const std::int64_t at = j & r.mask;
+  const auto* src = reinterpret_cast<const unsigned char*>(r.buf);
+  std::uint64_t x = 0;
+  if (at + 8 <= r.mask + 1) {
+    std::memcpy(&x, src + at, 8);
+  } else {
+    for (std::int64_t i = 0; i < 8; ++i) x |= std::uint64_t{src[(j + i) & r.mask]} << (8 * i);
+  }
+  return x;
+}
+
+// AND (kXor: XOR) over operands that may lag, steps [base, base + count) at once (what
+// advance_lagging does a step at a time). By the end of step t the positions below the slower
+// operand's count (min of the two) are decided; those from there up to the faster one's count
+// (the leader's) only while the leader's verdict decides alone (false for AND, unknown for XOR);
+// verdicts go in position order, so after step t `done` is the first position from min on where
+// the leader is not decisive, at most the leader's count — found 8 positions at a time (a byte
+// compare and a count of trailing zeros), no branch per position. (From min, not from the
+// previous `done`, if the leader is still the same operand; it is, or min is beyond that `done`.)
+// The values of the block's decided positions [done before, done after) are then computed a word
+// at a time, as for synchronous operands: where an operand had not emitted a position by the
+// block's end (its ring holds an older verdict there), the other one is decisive, and so is the
+// result whatever the missing one reads.
+template <bool kXor>
+void lagging_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base,
+                   std::int64_t count) {
+  constexpr std::uint64_t kBytes = 0x0101010101010101ull;
+  const std::uint8_t decisive = kXor ? kUnknown : kNo;
+  const std::uint64_t da = through(a.how, decisive) * kBytes,
+                      db = through(b.how, decisive) * kBytes;
+  const std::int64_t first = n.done;
+  std::int64_t done = first;
+  for (std::int64_t t = 0; t < count; ++t) {
+    const std::int64_t pa = a.avail(base, t), pb = b.avail(base, t);
+    const bool a_leads = pa >= pb;
+    const Reader lead{a_leads ? a.buf : b.buf, a_leads ? a.mask : b.mask, nullptr, kAsIs};
+    const std::uint64_t d = a_leads ? da : db;
+    const std::int64_t end = std::max(pa, pb);
+    // From the slower count, not from `done`, so that the steps do not wait for each other:
+    // the positions in between are decided (they were, or both operands are known there).
+    std::int64_t s = std::min(pa, pb);
+    if (s < end) {
+      std::int64_t run = std::countr_zero(load8(lead, s) ^ d) >> 3;  // 8: all 8 decisive
+      s += run;
+      if (run == 8) {  // a long run: go on from `done`, never scanning a position twice
+        s = std::max(s, done);
+        while (s < end) {
+          run = std::countr_zero(load8(lead, s) ^ d) >> 3;
+          s += run;
+          if (run < 8) break;
+        }
+      }
+    }
+    done = std::min(s, end);
+    n.done_at[t] = static_cast<std::int32_t>(done - base);
+  }
+  for (std::int64_t c = first; c < done; c += kBlock) {
+    const std::int64_t m = std::min(kBlock, done - c);
+    const Masks x = read_masks(a, c, m), y = read_masks(b, c, m);
+    push_masks(n, kXor ? xor_masks(x, y) : and_masks(x, y, low_bits(m)), m);
+  }
 }
 
 // A reference to a compiled subformula: its node, read negated or not.
@@ -978,6 +1049,17 @@ struct Monitor::Impl {
         }
       };
       auto lagging = [&](auto&& kernel) { each.template operator()<false>(kernel); };
+      // A lagging run with a block kernel for blocks of more than one step.
+      auto lagging_words = [&](auto&& kernel, auto&& block_kernel) {
+        if constexpr (kOne) {
+          lagging(kernel);
+        } else {
+          for (std::uint32_t i = run.begin; i != run.end; ++i) {
+            TNode& n = tnodes[i];
+            block_kernel(n, reader(n.c0, n.read0), reader(n.c1, n.read1), base, count);
+          }
+        }
+      };
       using R = const Reader&;
       using I = std::int64_t;
       switch (run.op) {
@@ -998,16 +1080,20 @@ struct Monitor::Impl {
           sync_words([](TNode& n, R a, R b, I k, I) { since_sync(n, a, b, k); }, since_sync_block);
           break;
         case TOp::and_op:
-          lagging([base](TNode& n, R a, R b, I k, I t) {
-            advance_lagging<and_bytes, kNo, kUnknown>(n, a, a.avail(base, t), b, b.avail(base, t),
-                                                      k);
-          });
+          lagging_words(
+              [base](TNode& n, R a, R b, I k, I t) {
+                advance_lagging<and_bytes, kNo, kUnknown>(n, a, a.avail(base, t), b,
+                                                          b.avail(base, t), k);
+              },
+              lagging_block<false>);
           break;
         case TOp::xor_op:
-          lagging([base](TNode& n, R a, R b, I k, I t) {
-            advance_lagging<xor_bytes, kUnknown, kNo>(n, a, a.avail(base, t), b, b.avail(base, t),
-                                                      k);
-          });
+          lagging_words(
+              [base](TNode& n, R a, R b, I k, I t) {
+                advance_lagging<xor_bytes, kUnknown, kNo>(n, a, a.avail(base, t), b,
+                                                          b.avail(base, t), k);
+              },
+              lagging_block<true>);
           break;
         case TOp::always:
           lagging([base](TNode& n, R a, R, I k, I t) {

@@ -605,6 +605,31 @@ TEST(MonitorSemantics, FutureOperatorsOverSynchronousOperandsMatchTheReferenceAW
   expect_each_matches_the_reference_a_word_at_a_time(formulas, 1222u, 6, 2, 336);
 }
 
+// AND / XOR over lagging operands a block at a time (lagging_block): the faster operand (either
+// one, an atom, a shorter window, a synchronous H) deciding alone over runs of 1 to 60 positions
+// and more than 8 (its 8-position scan, and the long-run path from `done`), read as is and negated
+// (|| and ->), up to its count (the ring holds older verdicts beyond: rings wrap), the leader
+// changing between the operands, a lagging AND as an operand, XOR decided
+// by unknowns (stale samples), windows beyond a block; on such traces of 0-399 steps.
+TEST(MonitorSemantics, LaggingConnectivesMatchTheReferenceAWordAtATime) {
+  const char* formulas[] = {"q && G[0,1] p",
+                            "F[0,1] p xor q",
+                            "G[0,3] p && q",
+                            "q || F[0,2] p",
+                            "G[0,100] p && q",
+                            "q || G[0,130] p",
+                            "F[0,90] p -> q",
+                            "F[0,90] p && G[0,5] q",
+                            "G[0,9] p || F[3,70] !q",
+                            "G[0,64] p xor q",
+                            "F[2,66] p <-> !q",
+                            "(p U[0,80] q) && F[0,3] q",
+                            "H[0,2] p -> G[10,200] q",
+                            "(G[0,70] p && q) && F[0,65] !q",
+                            "(G[0,70] p xor q) || F[0,30] (p && G[0,3] q)"};
+  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1223u, 6, 2, 336);
+}
+
 TEST(MonitorSemantics, FutureVerdictsComeAsSoonAsDecided) {
   const Spec spec = parse_ok("INPUT p: bool;\nFTSPEC g: G[0,5] p; f: F[0,5] p;\n");
   std::vector<Row> trace(8, Row{{1, Status::ok}});
