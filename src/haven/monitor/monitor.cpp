@@ -1037,10 +1037,11 @@ struct Monitor::Impl {
       auto sync = [&](auto&& kernel) {
         if (!kAtEnd) each.template operator()<true>(kernel);
       };
-      // A synchronous run with a word-parallel kernel for blocks of more than one step.
-      auto sync_words = [&](auto&& kernel, auto&& block_kernel) {
+      auto lagging = [&](auto&& kernel) { each.template operator()<false>(kernel); };
+      // A run with a block kernel for blocks of more than one step; `one` runs a block of one.
+      auto by_blocks = [&](auto&& one, auto&& block_kernel) {
         if constexpr (kOne) {
-          sync(kernel);
+          one();
         } else {
           for (std::uint32_t i = run.begin; i != run.end; ++i) {
             TNode& n = tnodes[i];
@@ -1048,17 +1049,12 @@ struct Monitor::Impl {
           }
         }
       };
-      auto lagging = [&](auto&& kernel) { each.template operator()<false>(kernel); };
-      // A lagging run with a block kernel for blocks of more than one step.
+      // Synchronous: the word-parallel kernels; lagging: AND / XOR's block kernel.
+      auto sync_words = [&](auto&& kernel, auto&& block_kernel) {
+        by_blocks([&] { sync(kernel); }, block_kernel);
+      };
       auto lagging_words = [&](auto&& kernel, auto&& block_kernel) {
-        if constexpr (kOne) {
-          lagging(kernel);
-        } else {
-          for (std::uint32_t i = run.begin; i != run.end; ++i) {
-            TNode& n = tnodes[i];
-            block_kernel(n, reader(n.c0, n.read0), reader(n.c1, n.read1), base, count);
-          }
-        }
+        by_blocks([&] { lagging(kernel); }, block_kernel);
       };
       using R = const Reader&;
       using I = std::int64_t;
