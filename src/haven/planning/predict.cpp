@@ -62,10 +62,33 @@ double ceiling_agl_m(const Context& ctx, const Capabilities& caps) {
   return std::min(ctx.limits.max_agl_m, caps.max_of("alt_agl_m"));
 }
 
+namespace {
+
+// What is_safe reads of a node: its capabilities, the volumes it may leave, and the time it is
+// at (for a leg that is not a number). predict_forward calls it with the node it starts from,
+// whose capabilities and exempt volumes hold for the whole prediction, and the time reached.
+struct LegContext {
+  const Capabilities& caps;
+  const std::vector<std::string>& exempt_volumes;
+  double t_s;
+};
+
+std::optional<Rejection> check_leg(const Context& ctx, const LegContext& node, const Leg& leg,
+                                   const LegFlags& flags);
+
+}  // namespace
+
 std::optional<Rejection> is_safe(const Context& ctx, const Node& node, const Leg& leg,
                                  const LegFlags& flags) {
+  return check_leg(ctx, {node.caps, node.exempt_volumes, node.state.t_s}, leg, flags);
+}
+
+namespace {
+
+std::optional<Rejection> check_leg(const Context& ctx, const LegContext& node, const Leg& leg,
+                                   const LegFlags& flags) {
   if (!finite(leg.from) || !finite(leg.to) || !std::isfinite(leg.t0_s) || !std::isfinite(leg.t1_s))
-    return reject("invalid", "non-finite position or time", leg.from, node.state.t_s);
+    return reject("invalid", "non-finite position or time", leg.from, node.t_s);
   const auto& air = ctx.airspace;
   const auto profile = air.terrain_along(leg);
   if (!flags.lift_floor) {
@@ -115,13 +138,29 @@ std::optional<Rejection> is_safe(const Context& ctx, const Node& node, const Leg
   return std::nullopt;
 }
 
+}  // namespace
+
 std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const Node& node,
                                                      const Outcome& outcome,
                                                      std::string_view schema,
                                                      ClimbOutMemo* climb_out) {
   Prediction pred;
-  pred.node = node;
+  // X' is the node with what the actions change; its capabilities are the search's to compute
+  // (for a node it expands), and its health is only needed when the plan goes on: neither is
+  // copied here. During the prediction the capabilities and exempt volumes are the node's.
   Node& x = pred.node;
+  x.state = node.state;
+  x.battery = node.battery;
+  x.next = node.next;
+  x.depth = node.depth;
+  x.severity = node.severity;
+  x.goals_lost = node.goals_lost;
+  x.root = node.root;
+  x.exempt_volumes = node.exempt_volumes;
+  x.below_floor = node.below_floor;
+  x.ad_places = node.ad_places;
+  const Capabilities& caps = node.caps;
+  auto leg_context = [&] { return LegContext{caps, node.exempt_volumes, x.state.t_s}; };
   // A step per action and one more for a climb out (likewise the positions flown).
   pred.steps.reserve(outcome.actions.size() + 1);
   pred.polyline.reserve(outcome.actions.size() + 2);
@@ -161,9 +200,8 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
     if (!finite(to)) return reject("invalid", "non-finite target", from, x.state.t_s);
     const double dh = std::hypot(to.east_m - from.east_m, to.north_m - from.north_m);
     const double dz = to.alt_amsl_m - from.alt_amsl_m;
-    const double v = effective_speed_mps(ctx, x.caps, speed_req);
-    const double vz =
-        dz >= 0 ? effective_climb_mps(ctx, x.caps) : effective_descent_mps(ctx, x.caps);
+    const double v = effective_speed_mps(ctx, caps, speed_req);
+    const double vz = dz >= 0 ? effective_climb_mps(ctx, caps) : effective_descent_mps(ctx, caps);
     if (dh > 1e-9 && !(v > 0))
       return reject("speed", "no positive speed is allowed", from, x.state.t_s);
     if (std::abs(dz) > 1e-9 && !(vz > 0))
@@ -175,7 +213,7 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
     const double v_h = dur > 0 ? dh / dur : 0;
     const double v_z = dur > 0 ? std::abs(dz) / dur : 0;
     Leg leg{from, to, x.state.t_s, x.state.t_s + dur};
-    if (auto r = is_safe(ctx, x, leg, flags)) return r;
+    if (auto r = check_leg(ctx, leg_context(), leg, flags)) return r;
     const auto e = ctx.energy.fly(x.battery, dh, v_h, dz, v_z, hover_after_s);
     if (auto r = energy_check(e, to, x.state.t_s)) return r;
     x.state.position = to;
@@ -194,7 +232,7 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
         // Below the height floor (a bad start, or a floor raised by a new diagnosis): leave by
         // the shortest way, straight up to the floor; then every leg obeys every check.
         if (first_leg) {
-          const double floor = floor_agl_m(ctx, x.caps);
+          const double floor = floor_agl_m(ctx, caps);
           const double here_agl = agl_m(ctx.airspace, x.state.position);
           if (std::isfinite(floor) && here_agl < floor - 1e-6) {
             Position up = x.state.position;
@@ -241,8 +279,8 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
         const Position start = x.state.position;
         Position top = start;
         top.alt_amsl_m += a.climb_m;
-        const double vz = effective_climb_mps(ctx, x.caps);
-        const double vd = effective_descent_mps(ctx, x.caps);
+        const double vz = effective_climb_mps(ctx, caps);
+        const double vd = effective_descent_mps(ctx, caps);
         if (a.climb_m > 0 && !(vz > 0 && vd > 0))
           return std::unexpected(reject("climb", "the maneuver needs a climb", start, x.state.t_s));
         const double t_up = a.climb_m > 0 ? a.climb_m / vz : 0;
@@ -252,7 +290,7 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
         // A vertical climb never brings the aircraft nearer the ground: the floor is not
         // applied, terrain clearance and the ceiling are.
         LegFlags mflags{outcome.emergency, true, false, false};
-        if (auto r = is_safe(ctx, x, up, mflags)) return std::unexpected(*r);
+        if (auto r = check_leg(ctx, leg_context(), up, mflags)) return std::unexpected(*r);
         const auto e1 = ctx.energy.fly(x.battery, 0, 0, a.climb_m, a.climb_m > 0 ? vz : 0, hold);
         if (auto r = energy_check(e1, top, x.state.t_s)) return std::unexpected(*r);
         const auto e2 = ctx.energy.fly(e1.end, 0, 0, -a.climb_m, a.climb_m > 0 ? vd : 0, 0);
@@ -307,7 +345,7 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
   x.severity += outcome.severity;
   x.goals_lost += outcome.goals_lost;
   x.depth += 1;
-  if (outcome.health) x.health = *outcome.health;
+  if (!outcome.terminal) x.health = outcome.health ? *outcome.health : node.health;
   for (const auto& r : outcome.add_recoveries) x.state.recoveries_used.push_back(r);
   if (outcome.mode) x.state.mode = *outcome.mode;
   if (outcome.procedure) x.state.procedures_flown[*outcome.procedure] += 1;

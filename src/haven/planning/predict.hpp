@@ -15,7 +15,9 @@
 namespace haven::planning {
 
 struct Prediction {
-  Node node;  // X' (state, battery, next, severity; caps not yet updated)
+  // X' (state, battery, next, severity, …). Its caps are left empty (the search computes them
+  // for a node it expands), its health too when the outcome ends the plan.
+  Node node;
   std::vector<Step> steps;
   std::vector<Position> polyline;  // the positions flown, start first
 };

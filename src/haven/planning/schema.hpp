@@ -32,7 +32,8 @@ struct Context {
   const Options& options;
 };
 
-// A search node: the predicted state after the plan so far (the active path only).
+// A search node: the predicted state after the plan so far (the active path only). (A field
+// added here is copied by predict_forward too, which copies all but health and caps.)
 struct Node {
   State state;
   Battery battery;
