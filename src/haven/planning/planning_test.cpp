@@ -640,6 +640,55 @@ TEST(Search, TheDeadlineIsTheCallersClock) {
   EXPECT_LE(d.trace.expanded, 3u);
 }
 
+// A capped trace is the first nodes of the full one, verdicts, reasons and routes included, and
+// says it was cut; the plan does not depend on the cap (only the first `trace_cap` nodes are
+// stored, whatever the search explores).
+TEST(Search, ACappedTraceIsThePrefixOfTheFullTrace) {
+  for (const bool ambiguity : {false, true})
+    for (const SearchMode mode : {SearchMode::first, SearchMode::best}) {
+      Case c;
+      if (ambiguity)
+        c.ambiguity();
+      else
+        c.lidar_bad();
+      c.options.mode = mode;
+      c.options.trace_cap = 100000;
+      const auto full = c.decide();
+      ASSERT_FALSE(full.trace.truncated);
+      ASSERT_GE(full.trace.nodes.size(), 6u);
+      // Every node got its verdict: a refusal with its reason, or an acceptance without one.
+      for (const auto& n : full.trace.nodes) {
+        const bool refused = n.verdict == Verdict::rejected ||
+                             n.verdict == Verdict::not_applicable || n.verdict == Verdict::pruned;
+        EXPECT_EQ(refused, n.rejection.has_value()) << "node " << n.id << " " << n.schema;
+      }
+      for (const std::size_t cap :
+           {std::size_t{1}, std::size_t{2}, std::size_t{5}, full.trace.nodes.size() - 1}) {
+        c.options.trace_cap = cap;
+        const auto part = c.decide();
+        ASSERT_EQ(part.trace.nodes.size(), cap);
+        EXPECT_TRUE(part.trace.truncated);
+        EXPECT_EQ(part.plan.schemas, full.plan.schemas);
+        EXPECT_EQ(part.plan.route, full.plan.route);
+        for (std::size_t i = 0; i < cap; ++i) {
+          const auto& a = part.trace.nodes[i];
+          const auto& b = full.trace.nodes[i];
+          EXPECT_EQ(a.id, i);
+          EXPECT_EQ(a.id, b.id);
+          EXPECT_EQ(a.parent, b.parent);
+          EXPECT_EQ(a.schema, b.schema);
+          EXPECT_EQ(a.args, b.args);
+          EXPECT_EQ(a.verdict, b.verdict) << "node " << i << " cap " << cap;
+          EXPECT_EQ(a.rejection.has_value(), b.rejection.has_value());
+          if (a.rejection && b.rejection) {
+            EXPECT_EQ(a.rejection->detail, b.rejection->detail);
+          }
+          EXPECT_EQ(a.route, b.route);
+        }
+      }
+    }
+}
+
 TEST(Search, ValidatorRejectionsAreNeverEmitted) {
   Case c;
   c.lidar_bad();

@@ -108,7 +108,9 @@ class Search {
   std::size_t record(std::size_t parent, int depth, std::string_view schema,
                      const std::map<std::string, std::string>& args) {
     const std::size_t id = next_id_++;
-    if (trace_.nodes.size() < options_.trace_cap) {
+    // The trace keeps the first nodes up to its cap, in id order, and never drops one: node id
+    // is trace_.nodes[id] while it fits, and no node after the first that did not fit is kept.
+    if (trace_.nodes.size() < options_.trace_cap && trace_.nodes.size() == id) {
       TraceNode n;
       n.id = id;
       n.parent = parent;
@@ -116,19 +118,15 @@ class Search {
       n.schema = std::string(schema);
       n.args = args;
       trace_.nodes.push_back(std::move(n));
-      index_.push_back(trace_.nodes.size() - 1);
     } else {
       trace_.truncated = true;
-      index_.push_back(kNotRecorded);
     }
     trace_.max_depth = std::max<std::size_t>(trace_.max_depth, static_cast<std::size_t>(depth));
     return id;
   }
 
   TraceNode* node_of(std::size_t id) {
-    if (id == 0) return &trace_.nodes[0];
-    if (id - 1 >= index_.size() || index_[id - 1] == kNotRecorded) return nullptr;
-    return &trace_.nodes[index_[id - 1]];
+    return id < trace_.nodes.size() ? &trace_.nodes[id] : nullptr;
   }
 
   void set_verdict(std::size_t id, Verdict v, std::optional<Rejection> r = std::nullopt) {
@@ -414,8 +412,6 @@ class Search {
     for (std::size_t id : best_nodes_) set_verdict(id, Verdict::chosen);
   }
 
-  static constexpr std::size_t kNotRecorded = static_cast<std::size_t>(-1);
-
   const Problem& problem_;
   const Options& options_;
   const SchemaSet& schemas_;
@@ -423,7 +419,6 @@ class Search {
   std::size_t max_depth_ = 0;
   std::vector<LandingSiteInfo> sites_;
   Trace trace_;
-  std::vector<std::size_t> index_;  // id - 1 → position in trace_.nodes
   std::size_t next_id_ = 1;
   std::vector<Step> path_steps_;
   std::vector<std::string> path_schemas_;
