@@ -3,7 +3,9 @@
 //   S1000/{lidar_bad,ambiguity}/{first,best}: the REAL case-study decisions, built from the
 //     files of examples/s1000 the way `haven plan` and the on-board decision app build them
 //     (model.fml.yaml, the world files + mission.plan, states/*.json, health/*.json, the
-//     validator as checker); 1,000 decisions per mode with median, p99 and max as counters;
+//     validator as checker), without a search trace; 1,000 decisions per mode with median,
+//     p90, p99 and max as counters; S1000Traced/...: the same with the trace the on-board app
+//     keeps for its report;
 //   CaseStudy/{first,best}: the same decision on the miniature world of the tests;
 //   Scaling/W/S/V/lidar_bad: waypoints, landing sites, reserved volumes (one dimension at a time
 //     and the 1,000 × 300 × 10,000 corner), a healthy aircraft (follow the whole plan) and a
@@ -178,16 +180,20 @@ void percentiles(benchmark::State& st, std::vector<double> us, const std::string
   st.counters[prefix + "max_us"] = us.back();
 }
 
-// One decision exactly as Onboard::decision_step makes it (onboard.cpp): the validator is the
-// checker, every emitted plan is validated.
-void S1000(benchmark::State& st, const std::string& situation, planning::SearchMode mode) {
+// One decision as Onboard::decision_step makes it (onboard.cpp): the validator is the checker,
+// every emitted plan is validated. Without a trace (`trace_cap = 0`: the decision a flight
+// computer that logs no search tree runs, and the figure of the goal), or, `traced`, with the
+// trace the on-board app keeps for the report (Options' default cap): then best mode judges
+// every candidate, so that the trace shows each, and skips none.
+void decision(benchmark::State& st, const std::string& situation, planning::SearchMode mode,
+              bool traced) {
   const auto p = load_s1000(situation);
   const planning::WorldAirspace air(*p->world);
   const planning::PrognosticsEnergy energy(p->aircraft);
   auto decide_once = [&] {
     planning::Options o;
     o.mode = mode;
-    o.trace_cap = 0;  // the on-board cycle keeps no trace
+    if (!traced) o.trace_cap = 0;
     o.checker = validation::make_checker(*p->world, &p->aircraft, &p->model, &p->health, &p->state,
                                          validation::options_for(p->aircraft));
     return planning::decide({p->model, p->mission, p->state, p->health, air, energy, p->limits}, o);
@@ -217,6 +223,12 @@ void S1000(benchmark::State& st, const std::string& situation, planning::SearchM
   st.counters["validated"] = first.plan.validated ? 1 : 0;
   st.SetLabel(summary(first));
 }
+void S1000(benchmark::State& st, const std::string& situation, planning::SearchMode mode) {
+  decision(st, situation, mode, false);
+}
+void S1000Traced(benchmark::State& st, const std::string& situation, planning::SearchMode mode) {
+  decision(st, situation, mode, true);
+}
 BENCHMARK_CAPTURE(S1000, lidar_bad / first, "lidar_bad", planning::SearchMode::first)
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
@@ -227,6 +239,18 @@ BENCHMARK_CAPTURE(S1000, ambiguity / first, "ambiguity", planning::SearchMode::f
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(S1000, ambiguity / best, "ambiguity", planning::SearchMode::best)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(S1000Traced, lidar_bad / first, "lidar_bad", planning::SearchMode::first)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(S1000Traced, lidar_bad / best, "lidar_bad", planning::SearchMode::best)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(S1000Traced, ambiguity / first, "ambiguity", planning::SearchMode::first)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(S1000Traced, ambiguity / best, "ambiguity", planning::SearchMode::best)
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 
