@@ -213,6 +213,43 @@ TEST(Schema, ActiveDiagnosisNeedsADifferingGroupAndItsConditions) {
   EXPECT_EQ(e.candidates[0].not_applicable->check, "repetition");
 }
 
+// Without a trace (trace_cap 0) the schemas make no reasons and no arguments: a candidate that
+// does not apply still says so, with an empty reason; the same candidates come, in the same
+// order, with the same outcomes.
+TEST(Schema, WithoutATraceCandidatesComeWithoutReasonsOrArguments) {
+  for (const bool ambiguity : {false, true}) {
+    Case c;
+    if (ambiguity)
+      c.ambiguity();
+    else
+      c.lidar_bad();
+    const auto root = root_node(c.problem());
+    const SchemaSet set = table1_schemas();
+    for (const auto& s : set.schemas()) {
+      const auto traced = expand(c, *s, root);
+      Case quiet = c;
+      quiet.options.trace_cap = 0;
+      const auto untraced = expand(quiet, *s, root);
+      ASSERT_EQ(traced.candidates.size(), untraced.candidates.size()) << s->name();
+      for (std::size_t i = 0; i < traced.candidates.size(); ++i) {
+        const auto& a = traced.candidates[i];
+        const auto& b = untraced.candidates[i];
+        ASSERT_EQ(a.not_applicable.has_value(), b.not_applicable.has_value()) << s->name();
+        if (a.not_applicable) {
+          EXPECT_FALSE(a.not_applicable->check.empty()) << s->name();
+          EXPECT_TRUE(b.not_applicable->check.empty() && b.not_applicable->detail.empty());
+        }
+        EXPECT_TRUE(b.args.empty()) << s->name();
+        EXPECT_EQ(a.outcome.actions.size(), b.outcome.actions.size()) << s->name();
+        EXPECT_EQ(a.outcome.terminal, b.outcome.terminal) << s->name();
+        EXPECT_EQ(a.outcome.site, b.outcome.site) << s->name();
+        EXPECT_EQ(a.outcome.route, b.outcome.route) << s->name();
+        EXPECT_EQ(a.outcome.procedure, b.outcome.procedure) << s->name();
+      }
+    }
+  }
+}
+
 TEST(Schema, ActiveDiagnosisIsNotOfferedWhenMembersLeaveTheSameCapabilities) {
   Case c;
   c.model.fault_functions[Ids::baro] = c.model.fault_functions[Ids::gps] = {{}, {}};

@@ -1,6 +1,8 @@
 // The eight schemas of Table 1 (paper, Section 5.2; decision.md "Schemas"), each a small unit.
 #include <algorithm>
 #include <cmath>
+#include <string_view>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -15,8 +17,21 @@ constexpr std::uint32_t kDefaultProcedureUses = 2;  // when the model sets no ma
 // Above a restriction's floor by this much, so sensor noise does not put a transit below it.
 constexpr double kTransitFloorMarginM = 0.5;
 
-Rejection why(std::string check, std::string detail, const Node& node) {
-  return Rejection{std::move(check), std::move(detail), node.state.position, node.state.t_s};
+// Whether the search keeps a trace: the reasons and arguments of the candidates are for it
+// alone, so without one (the untraced decision) they are not made.
+bool explained(const Context& ctx) { return ctx.options.trace_cap > 0; }
+
+// A candidate's reason for not applying: its check and text (a text or what makes it) for the
+// trace; without a trace, an empty one (only the fact that it does not apply counts).
+template <typename Detail>
+Rejection why(const Context& ctx, std::string_view check, Detail&& detail, const Node& node) {
+  if (!explained(ctx)) return Rejection{};
+  std::string text;
+  if constexpr (std::is_invocable_v<Detail>)
+    text = detail();
+  else
+    text = std::string(detail);
+  return Rejection{std::string(check), std::move(text), node.state.position, node.state.t_s};
 }
 
 Candidate not_applicable(std::map<std::string, std::string> args, Rejection r) {
@@ -66,19 +81,26 @@ class DoneSchema final : public Schema {
   void expand(const Context& ctx, const Node& node,
               const std::function<bool(Candidate&&)>& emit) const override {
     if (node.next < ctx.mission.waypoints.size()) {
-      emit(not_applicable(
-          {},
-          why("waypoints_remain",
-              fmt::format("{} waypoints remain", ctx.mission.waypoints.size() - node.next), node)));
+      emit(not_applicable({}, why(
+                                  ctx, "waypoints_remain",
+                                  [&] {
+                                    return fmt::format("{} waypoints remain",
+                                                       ctx.mission.waypoints.size() - node.next);
+                                  },
+                                  node)));
       return;
     }
     if (node.battery.soc_pessimistic < ctx.limits.soc_landing_reserve) {
-      emit(not_applicable(
-          {}, why("landing_reserve",
-                  fmt::format("pessimistic state of charge {:.3f} at the final "
-                              "waypoint, below the landing reserve {:.3f}",
-                              node.battery.soc_pessimistic, ctx.limits.soc_landing_reserve),
-                  node)));
+      emit(not_applicable({}, why(
+                                  ctx, "landing_reserve",
+                                  [&] {
+                                    return fmt::format(
+                                        "pessimistic state of charge {:.3f} at the final "
+                                        "waypoint, below the landing reserve {:.3f}",
+                                        node.battery.soc_pessimistic,
+                                        ctx.limits.soc_landing_reserve);
+                                  },
+                                  node)));
       return;
     }
     Candidate c;
@@ -94,17 +116,22 @@ class FollowPlanSchema final : public Schema {
   void expand(const Context& ctx, const Node& node,
               const std::function<bool(Candidate&&)>& emit) const override {
     if (node.next >= ctx.mission.waypoints.size()) {
-      emit(not_applicable({}, why("no_waypoint", "no waypoint remains", node)));
+      emit(not_applicable({}, why(ctx, "no_waypoint", "no waypoint remains", node)));
       return;
     }
     const Waypoint& w = ctx.mission.waypoints[node.next];
-    std::map<std::string, std::string> args{{"waypoint", w.id}};
+    std::map<std::string, std::string> args;
+    if (explained(ctx)) args = {{"waypoint", w.id}};
     if (w.survey) {
       if (auto missing = missing_survey_function(ctx, node.caps)) {
-        emit(not_applicable(
-            args, why("requires_function",
-                      fmt::format("the survey leg to {} needs {}, which is lost", w.id, *missing),
-                      node)));
+        emit(not_applicable(args, why(
+                                      ctx, "requires_function",
+                                      [&] {
+                                        return fmt::format(
+                                            "the survey leg to {} needs {}, which is lost", w.id,
+                                            *missing);
+                                      },
+                                      node)));
         return;
       }
     }
@@ -131,29 +158,34 @@ class ActiveDiagnosisSchema final : public Schema {
       std::string members;
       for (std::size_t f : group.faults)
         if (f < model.faults.size()) members += (members.empty() ? "" : ",") + model.faults[f].id;
-      std::map<std::string, std::string> args{{"group", members}};
+      std::map<std::string, std::string> args;
+      if (explained(ctx)) args = {{"group", members}};
       if (!impacts_differ(model, node.health, group, node.state)) {
-        if (emit(not_applicable(
-                args,
-                why("same_impacts", "the members of the group leave the same capabilities", node))))
+        if (emit(not_applicable(args,
+                                why(ctx, "same_impacts",
+                                    "the members of the group leave the same capabilities", node))))
           return;
         continue;
       }
       any_group = true;
       const fml::Procedure* proc = best_procedure(model, group);
       if (!proc) {
-        if (emit(not_applicable(args,
-                                why("no_procedure", "no procedure can split the group", node))))
+        if (emit(not_applicable(
+                args, why(ctx, "no_procedure", "no procedure can split the group", node))))
           return;
         continue;
       }
-      args["procedure"] = proc->id;
+      if (explained(ctx)) args["procedure"] = proc->id;
       const std::uint32_t max_uses = proc->max_uses ? proc->max_uses : kDefaultProcedureUses;
       auto flown = node.state.procedures_flown.find(proc->id);
       if (flown != node.state.procedures_flown.end() && flown->second >= max_uses) {
-        if (emit(not_applicable(args, why("repetition",
-                                          fmt::format("{} already flown {} times (at most {})",
-                                                      proc->id, flown->second, max_uses),
+        if (emit(not_applicable(args, why(
+                                          ctx, "repetition",
+                                          [&] {
+                                            return fmt::format(
+                                                "{} already flown {} times (at most {})", proc->id,
+                                                flown->second, max_uses);
+                                          },
                                           node))))
           return;
         continue;
@@ -201,14 +233,16 @@ class ActiveDiagnosisSchema final : public Schema {
         }
       }
       if (!found) {
-        if (emit(not_applicable(args, why("conditions", last_reason, node)))) return;
+        if (emit(not_applicable(args, why(ctx, "conditions", last_reason, node)))) return;
         continue;
       }
       Candidate c;
       c.args = args;
       const std::size_t worst = worst_member(model, node.health, group, node.state);
-      c.args["at"] = at ? ctx.mission.waypoints[*at].id : "here";
-      c.args["worst_outcome"] = worst < model.faults.size() ? model.faults[worst].id : "";
+      if (explained(ctx)) {
+        c.args["at"] = at ? ctx.mission.waypoints[*at].id : "here";
+        c.args["worst_outcome"] = worst < model.faults.size() ? model.faults[worst].id : "";
+      }
       if (at) {
         // The way to the maneuver is flown while the ambiguity holds, so under its worst case:
         // a survey leg whose functions may be lost becomes a transit, raised to the floor the
@@ -245,7 +279,7 @@ class ActiveDiagnosisSchema final : public Schema {
       if (emit(std::move(c))) return;
     }
     if (!any_group && node.health.groups.empty())
-      emit(not_applicable({}, why("no_ambiguity", "no ambiguity group", node)));
+      emit(not_applicable({}, why(ctx, "no_ambiguity", "no ambiguity group", node)));
   }
 
  private:
@@ -287,11 +321,12 @@ class ReconfigureSchema final : public Schema {
               const std::function<bool(Candidate&&)>& emit) const override {
     const auto& model = ctx.model;
     if (model.recoveries.empty()) {
-      emit(not_applicable({}, why("no_recovery", "the model has no recovery", node)));
+      emit(not_applicable({}, why(ctx, "no_recovery", "the model has no recovery", node)));
       return;
     }
     for (const auto& r : model.recoveries) {
-      std::map<std::string, std::string> args{{"recovery", r.id}};
+      std::map<std::string, std::string> args;
+      if (explained(ctx)) args = {{"recovery", r.id}};
       const bool used = has_tag(node.state.recoveries_used, r.id);
       bool triggered = false;
       for (std::size_t f : r.trigger)
@@ -299,15 +334,19 @@ class ReconfigureSchema final : public Schema {
           triggered = true;
       std::optional<Rejection> no;
       if (!triggered) {
-        no = why("trigger", fmt::format("no trigger fault of {} is present", r.id), node);
+        no = why(
+            ctx, "trigger", [&] { return fmt::format("no trigger fault of {} is present", r.id); },
+            node);
       } else if (used) {
-        no = why("repetition", fmt::format("{} is already in use{}", r.id, r.once ? " (once)" : ""),
-                 node);
+        no = why(
+            ctx, "repetition",
+            [&] { return fmt::format("{} is already in use{}", r.id, r.once ? " (once)" : ""); },
+            node);
       } else if (auto u = unmet(model, r.conditions, node.state.mode,
                                 {{"alt_agl_m", agl_m(ctx.airspace, node.state.position)},
                                  {"ground_speed_mps", node.state.ground_speed_mps},
                                  {"soc_fraction", node.state.soc_fraction}})) {
-        no = why("conditions", *u, node);
+        no = why(ctx, "conditions", *u, node);
       }
       if (no) {
         if (emit(not_applicable(args, *no))) return;
@@ -336,31 +375,40 @@ class ShortcutSchema final : public Schema {
               const std::function<bool(Candidate&&)>& emit) const override {
     const auto& wps = ctx.mission.waypoints;
     if (node.next >= wps.size()) {
-      emit(not_applicable({}, why("no_waypoint", "no waypoint remains", node)));
+      emit(not_applicable({}, why(ctx, "no_waypoint", "no waypoint remains", node)));
       return;
     }
     const Waypoint& w = wps[node.next];
-    std::map<std::string, std::string> args{{"skip", w.id}};
+    std::map<std::string, std::string> args;
+    if (explained(ctx)) args = {{"skip", w.id}};
     if (!ctx.mission.allow_shortcuts) {
-      emit(not_applicable(args, why("profile", "the mission profile forbids shortcuts", node)));
+      emit(
+          not_applicable(args, why(ctx, "profile", "the mission profile forbids shortcuts", node)));
       return;
     }
     if (w.no_skip) {
-      emit(not_applicable(args, why("no_skip", fmt::format("{} is marked no_skip", w.id), node)));
+      emit(not_applicable(
+          args,
+          why(ctx, "no_skip", [&] { return fmt::format("{} is marked no_skip", w.id); }, node)));
       return;
     }
     if (node.next + 1 >= wps.size()) {
-      emit(not_applicable(args, why("final", "the final destination cannot be skipped", node)));
+      emit(
+          not_applicable(args, why(ctx, "final", "the final destination cannot be skipped", node)));
       return;
     }
     const Waypoint& to = wps[node.next + 1];
-    args["waypoint"] = to.id;
+    if (explained(ctx)) args["waypoint"] = to.id;
     if (to.survey) {
       if (auto missing = missing_survey_function(ctx, node.caps)) {
-        emit(not_applicable(
-            args, why("requires_function",
-                      fmt::format("the survey leg to {} needs {}, which is lost", to.id, *missing),
-                      node)));
+        emit(not_applicable(args, why(
+                                      ctx, "requires_function",
+                                      [&] {
+                                        return fmt::format(
+                                            "the survey leg to {} needs {}, which is lost", to.id,
+                                            *missing);
+                                      },
+                                      node)));
         return;
       }
     }
@@ -386,7 +434,7 @@ class DivertSchema final : public Schema {
               const std::function<bool(Candidate&&)>& emit) const override {
     const auto sites = ctx.airspace.landing_sites(node.state.position);
     if (sites.empty()) {
-      emit(not_applicable({}, why("no_site", "no landing site in the database", node)));
+      emit(not_applicable({}, why(ctx, "no_site", "no landing site in the database", node)));
       return;
     }
     double cruise =
@@ -394,9 +442,11 @@ class DivertSchema final : public Schema {
     cruise = std::max(cruise, floor_agl_m(ctx, node.caps) + 1.0);
     cruise = std::min(cruise, ceiling_agl_m(ctx, node.caps));
     for (const auto& site : sites) {
-      std::map<std::string, std::string> args{{"site", site.id}};
+      std::map<std::string, std::string> args;
+      if (explained(ctx)) args = {{"site", site.id}};
       if (!site.usable) {
-        if (emit(not_applicable(args, why("site_unusable", site.unusable_reason, node)))) return;
+        if (emit(not_applicable(args, why(ctx, "site_unusable", site.unusable_reason, node))))
+          return;
         continue;
       }
       // Requirements flowing backwards: a route is at least as long as the straight line.
@@ -405,12 +455,16 @@ class DivertSchema final : public Schema {
               site.distance_m, effective_speed_mps(ctx, node.caps, ctx.limits.max_speed_mps)) +
           ctx.limits.soc_landing_reserve;
       if (node.battery.soc_pessimistic < need) {
-        if (emit(not_applicable(
-                args, why("energy_to_land",
-                          fmt::format("needs pessimistic state of charge ≥ {:.3f} to reach {}, "
-                                      "has {:.3f}",
-                                      need, site.id, node.battery.soc_pessimistic),
-                          node))))
+        if (emit(not_applicable(args,
+                                why(
+                                    ctx, "energy_to_land",
+                                    [&] {
+                                      return fmt::format(
+                                          "needs pessimistic state of charge ≥ {:.3f} to reach {}, "
+                                          "has {:.3f}",
+                                          need, site.id, node.battery.soc_pessimistic);
+                                    },
+                                    node))))
           return;
         continue;
       }
@@ -422,10 +476,12 @@ class DivertSchema final : public Schema {
         auto route = routes->next();
         if (!route) break;
         Candidate c;
-        c.args = args;
-        c.args["route"] = route->id;
+        if (explained(ctx)) {
+          c.args = args;
+          c.args["route"] = route->id;
+        }
         if (route->points.empty()) {
-          c.not_applicable = why("no_route", "empty route", node);
+          c.not_applicable = why(ctx, "no_route", "empty route", node);
           if (emit(std::move(c))) return;
           continue;
         }
@@ -447,8 +503,10 @@ class DivertSchema final : public Schema {
       }
       if (offered == 0 &&
           emit(not_applicable(
-              args,
-              why("no_route", fmt::format("no route to {} avoids the keep-outs", site.id), node))))
+              args, why(
+                        ctx, "no_route",
+                        [&] { return fmt::format("no route to {} avoids the keep-outs", site.id); },
+                        node))))
         return;
     }
   }
@@ -463,14 +521,14 @@ class LandNowSchema final : public Schema {
   std::optional<Prospect> prospect() const override {
     return Prospect{Terminal::land_now, kSeverity};
   }
-  void expand(const Context&, const Node& node,
+  void expand(const Context& ctx, const Node& node,
               const std::function<bool(Candidate&&)>& emit) const override {
     // The spot below first, then spots on rings around it, nearest first.
     static constexpr double kRadii[] = {15.0, 30.0, 60.0};
     static constexpr int kDirections = 8;
     auto make = [&](double de, double dn, const std::string& id) {
       Candidate c;
-      c.args = {{"spot", id}};
+      if (explained(ctx)) c.args = {{"spot", id}};
       const Position& p = node.state.position;
       if (de != 0 || dn != 0) {
         Position q{p.east_m + de, p.north_m + dn, p.alt_amsl_m};
