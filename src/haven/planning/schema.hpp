@@ -88,6 +88,8 @@ struct Prospect {
   int severity = 0;
 };
 
+// Its arguments and reason are for the trace: without one (Options::trace_cap 0) the schemas
+// leave them empty — a candidate that does not apply still has `not_applicable` set.
 struct Candidate {
   std::map<std::string, std::string> args;
   std::optional<Rejection> not_applicable;  // set: the schema does not apply, and why
