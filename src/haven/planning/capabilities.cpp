@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace haven::planning {
 
@@ -50,21 +51,24 @@ Capabilities capabilities_for(const fml::CompiledModel& model, const core::Bitse
   caps.mode = mode;
   caps.assumed_faults = present;
   const std::size_t n = model.functions.size();
-  std::vector<bool> direct_loss(n, false);
+  // Per function, in one buffer: lost directly, restored by a recovery, and the state of the
+  // memoised evaluation below.
+  enum : std::uint8_t { kLost = 1, kRestored = 2, kVisiting = 4, kDone = 8, kAvailable = 16 };
+  std::vector<std::uint8_t> fn_state(n, 0);
   for (std::size_t f = 0; f < model.fault_functions.size() && f < present.size(); ++f) {
     if (!present.test(f)) continue;
     for (std::size_t fn : model.fault_functions[f].lost)
-      if (fn < n) direct_loss[fn] = true;
+      if (fn < n) fn_state[fn] |= kLost;
   }
-  // Faults handled by an applied recovery no longer count against functions or impacts.
-  core::Bitset mitigated(present.size());
-  std::vector<bool> restored(n, false);
+  // Faults handled by an applied recovery no longer count against functions or impacts (with
+  // none applied, no fault is: an empty set, as a set of no faults).
+  core::Bitset mitigated(applied.empty() ? 0 : present.size());
   for (std::size_t r : applied) {
     if (r >= model.recoveries.size()) continue;
     for (std::size_t f : model.recoveries[r].trigger)
       if (f < mitigated.size()) mitigated.set(f);
     for (std::size_t fn : model.recoveries[r].restores)
-      if (fn < n) restored[fn] = true;
+      if (fn < n) fn_state[fn] |= kRestored;
   }
   for (const auto& impact : model.impacts) {
     bool applies = false;
@@ -88,7 +92,7 @@ Capabilities capabilities_for(const fml::CompiledModel& model, const core::Bitse
     }
     if (!applies || all_mitigated) continue;
     for (std::size_t fn : impact.lost)
-      if (fn < n) direct_loss[fn] = true;
+      if (fn < n) fn_state[fn] |= kLost;
     intersect(caps.restrict, impact.restrict);
     if (impact.force_mode) {
       caps.mode = *impact.force_mode;
@@ -106,13 +110,12 @@ Capabilities capabilities_for(const fml::CompiledModel& model, const core::Bitse
 
   // Evaluate the AND/OR tree bottom-up by memoised recursion (the tree is acyclic; a guard
   // against malformed input treats a revisited node as lost).
-  std::vector<int> memo(n, -1);  // -1 unknown, 0 lost, 1 available, 2 in progress
   auto eval = [&](auto&& self, std::size_t i) -> bool {
-    if (memo[i] == 0 || memo[i] == 1) return memo[i] == 1;
-    if (memo[i] == 2) return false;
-    memo[i] = 2;
+    if (fn_state[i] & kDone) return (fn_state[i] & kAvailable) != 0;
+    if (fn_state[i] & kVisiting) return false;
+    fn_state[i] |= kVisiting;
     const auto& fn = model.functions[i];
-    bool ok = !direct_loss[i];
+    bool ok = !(fn_state[i] & kLost);
     if (!fn.children.empty()) {
       bool gate = fn.gate == fml::Gate::all;
       for (std::size_t ch : fn.children) {
@@ -122,8 +125,9 @@ Capabilities capabilities_for(const fml::CompiledModel& model, const core::Bitse
       }
       ok = ok && gate;
     }
-    if (restored[i]) ok = true;
-    memo[i] = ok ? 1 : 0;
+    if (fn_state[i] & kRestored) ok = true;
+    fn_state[i] =
+        static_cast<std::uint8_t>((fn_state[i] & ~kVisiting) | kDone | (ok ? kAvailable : 0));
     return ok;
   };
   caps.functions = core::Bitset(n);
