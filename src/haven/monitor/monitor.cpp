@@ -1049,7 +1049,8 @@ struct Monitor::Impl {
           }
         }
       };
-      // Synchronous: the word-parallel kernels; lagging: AND / XOR's block kernel.
+      // Synchronous: the word-parallel kernels; lagging: the block kernels of AND / XOR and of
+      // G and U over synchronous operands.
       auto sync_words = [&](auto&& kernel, auto&& block_kernel) {
         by_blocks([&] { sync(kernel); }, block_kernel);
       };
@@ -1058,6 +1059,10 @@ struct Monitor::Impl {
       };
       using R = const Reader&;
       using I = std::int64_t;
+      // G a step at a time: over any child, and over a synchronous one in a block of one.
+      auto always_step = [base](TNode& n, R a, R, I k, I t) {
+        advance_always<kAtEnd>(n, a, a.avail(base, t), k);
+      };
       switch (run.op) {
         case TOp::atom: break;  // stage 1 pushed them
         case TOp::and_sync:
@@ -1091,22 +1096,10 @@ struct Monitor::Impl {
               },
               lagging_block<true>);
           break;
-        case TOp::always:
-          lagging([base](TNode& n, R a, R, I k, I t) {
-            advance_always<kAtEnd>(n, a, a.avail(base, t), k);
-          });
-          break;
+        case TOp::always: lagging(always_step); break;
         case TOp::always_sync:
-          if constexpr (kOne) {
-            lagging([base](TNode& n, R a, R, I k, I t) {
-              advance_always<kAtEnd>(n, a, a.avail(base, t), k);
-            });
-          } else {
-            for (std::uint32_t i = run.begin; i != run.end; ++i) {
-              TNode& n = tnodes[i];
-              always_sync_block(n, reader(n.c0, n.read0), base, count);
-            }
-          }
+          lagging_words(always_step,
+                        [](TNode& n, R a, R, I b, I c) { always_sync_block(n, a, b, c); });
           break;
         case TOp::until:
           lagging([base](TNode& n, R a, R b, I k, I t) {
@@ -1114,20 +1107,15 @@ struct Monitor::Impl {
           });
           break;
         case TOp::until_sync:
-          if constexpr (kOne) {
-            lagging([](TNode& n, R a, R b, I k, I) {
-              if (kAtEnd) {
-                advance_until<true>(n, a, k + 1, b, k + 1, k);
-              } else {
-                advance_until_sync(n, a, b, k);
-              }
-            });
-          } else {
-            for (std::uint32_t i = run.begin; i != run.end; ++i) {
-              TNode& n = tnodes[i];
-              until_sync_block(n, reader(n.c0, n.read0), reader(n.c1, n.read1), base, count);
-            }
-          }
+          lagging_words(
+              [](TNode& n, R a, R b, I k, I) {
+                if (kAtEnd) {
+                  advance_until<true>(n, a, k + 1, b, k + 1, k);
+                } else {
+                  advance_until_sync(n, a, b, k);
+                }
+              },
+              until_sync_block);
           break;
         case TOp::historically:
           lagging([base](TNode& n, R a, R, I k, I t) {
