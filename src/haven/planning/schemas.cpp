@@ -34,6 +34,25 @@ Rejection why(const Context& ctx, std::string_view check, Detail&& detail, const
   return Rejection{std::string(check), std::move(text), node.state.position, node.state.t_s};
 }
 
+// A candidate's argument for the trace (waypoint, site, route, …): set only when there is one.
+void set_arg(const Context& ctx, std::map<std::string, std::string>& args, std::string_view key,
+             std::string_view value) {
+  if (explained(ctx)) args.insert_or_assign(std::string(key), std::string(value));
+}
+
+// A survey leg to `to` needs the profile's functions (FP and S fly them): why not, when one is
+// lost.
+std::optional<Rejection> survey_leg_refused(const Context& ctx, const Node& node,
+                                            const Waypoint& to) {
+  if (!to.survey) return std::nullopt;
+  const auto missing = missing_survey_function(ctx, node.caps);
+  if (!missing) return std::nullopt;
+  return why(
+      ctx, "requires_function",
+      [&] { return fmt::format("the survey leg to {} needs {}, which is lost", to.id, *missing); },
+      node);
+}
+
 Candidate not_applicable(std::map<std::string, std::string> args, Rejection r) {
   Candidate c;
   c.args = std::move(args);
@@ -121,19 +140,10 @@ class FollowPlanSchema final : public Schema {
     }
     const Waypoint& w = ctx.mission.waypoints[node.next];
     std::map<std::string, std::string> args;
-    if (explained(ctx)) args = {{"waypoint", w.id}};
-    if (w.survey) {
-      if (auto missing = missing_survey_function(ctx, node.caps)) {
-        emit(not_applicable(args, why(
-                                      ctx, "requires_function",
-                                      [&] {
-                                        return fmt::format(
-                                            "the survey leg to {} needs {}, which is lost", w.id,
-                                            *missing);
-                                      },
-                                      node)));
-        return;
-      }
+    set_arg(ctx, args, "waypoint", w.id);
+    if (auto no = survey_leg_refused(ctx, node, w)) {
+      emit(not_applicable(args, std::move(*no)));
+      return;
     }
     Candidate c;
     c.args = std::move(args);
@@ -159,7 +169,7 @@ class ActiveDiagnosisSchema final : public Schema {
       for (std::size_t f : group.faults)
         if (f < model.faults.size()) members += (members.empty() ? "" : ",") + model.faults[f].id;
       std::map<std::string, std::string> args;
-      if (explained(ctx)) args = {{"group", members}};
+      set_arg(ctx, args, "group", members);
       if (!impacts_differ(model, node.health, group, node.state)) {
         if (emit(not_applicable(args,
                                 why(ctx, "same_impacts",
@@ -175,7 +185,7 @@ class ActiveDiagnosisSchema final : public Schema {
           return;
         continue;
       }
-      if (explained(ctx)) args["procedure"] = proc->id;
+      set_arg(ctx, args, "procedure", proc->id);
       const std::uint32_t max_uses = proc->max_uses ? proc->max_uses : kDefaultProcedureUses;
       auto flown = node.state.procedures_flown.find(proc->id);
       if (flown != node.state.procedures_flown.end() && flown->second >= max_uses) {
@@ -239,10 +249,9 @@ class ActiveDiagnosisSchema final : public Schema {
       Candidate c;
       c.args = args;
       const std::size_t worst = worst_member(model, node.health, group, node.state);
-      if (explained(ctx)) {
-        c.args["at"] = at ? ctx.mission.waypoints[*at].id : "here";
-        c.args["worst_outcome"] = worst < model.faults.size() ? model.faults[worst].id : "";
-      }
+      set_arg(ctx, c.args, "at", at ? ctx.mission.waypoints[*at].id : "here");
+      set_arg(ctx, c.args, "worst_outcome",
+              worst < model.faults.size() ? model.faults[worst].id : "");
       if (at) {
         // The way to the maneuver is flown while the ambiguity holds, so under its worst case:
         // a survey leg whose functions may be lost becomes a transit, raised to the floor the
@@ -326,7 +335,7 @@ class ReconfigureSchema final : public Schema {
     }
     for (const auto& r : model.recoveries) {
       std::map<std::string, std::string> args;
-      if (explained(ctx)) args = {{"recovery", r.id}};
+      set_arg(ctx, args, "recovery", r.id);
       const bool used = has_tag(node.state.recoveries_used, r.id);
       bool triggered = false;
       for (std::size_t f : r.trigger)
@@ -380,7 +389,7 @@ class ShortcutSchema final : public Schema {
     }
     const Waypoint& w = wps[node.next];
     std::map<std::string, std::string> args;
-    if (explained(ctx)) args = {{"skip", w.id}};
+    set_arg(ctx, args, "skip", w.id);
     if (!ctx.mission.allow_shortcuts) {
       emit(
           not_applicable(args, why(ctx, "profile", "the mission profile forbids shortcuts", node)));
@@ -398,19 +407,10 @@ class ShortcutSchema final : public Schema {
       return;
     }
     const Waypoint& to = wps[node.next + 1];
-    if (explained(ctx)) args["waypoint"] = to.id;
-    if (to.survey) {
-      if (auto missing = missing_survey_function(ctx, node.caps)) {
-        emit(not_applicable(args, why(
-                                      ctx, "requires_function",
-                                      [&] {
-                                        return fmt::format(
-                                            "the survey leg to {} needs {}, which is lost", to.id,
-                                            *missing);
-                                      },
-                                      node)));
-        return;
-      }
+    set_arg(ctx, args, "waypoint", to.id);
+    if (auto no = survey_leg_refused(ctx, node, to)) {
+      emit(not_applicable(args, std::move(*no)));
+      return;
     }
     Candidate c;
     c.args = std::move(args);
@@ -443,7 +443,7 @@ class DivertSchema final : public Schema {
     cruise = std::min(cruise, ceiling_agl_m(ctx, node.caps));
     for (const auto& site : sites) {
       std::map<std::string, std::string> args;
-      if (explained(ctx)) args = {{"site", site.id}};
+      set_arg(ctx, args, "site", site.id);
       if (!site.usable) {
         if (emit(not_applicable(args, why(ctx, "site_unusable", site.unusable_reason, node))))
           return;
@@ -476,10 +476,8 @@ class DivertSchema final : public Schema {
         auto route = routes->next();
         if (!route) break;
         Candidate c;
-        if (explained(ctx)) {
-          c.args = args;
-          c.args["route"] = route->id;
-        }
+        c.args = args;
+        set_arg(ctx, c.args, "route", route->id);
         if (route->points.empty()) {
           c.not_applicable = why(ctx, "no_route", "empty route", node);
           if (emit(std::move(c))) return;
@@ -528,7 +526,7 @@ class LandNowSchema final : public Schema {
     static constexpr int kDirections = 8;
     auto make = [&](double de, double dn, const std::string& id) {
       Candidate c;
-      if (explained(ctx)) c.args = {{"spot", id}};
+      set_arg(ctx, c.args, "spot", id);
       const Position& p = node.state.position;
       if (de != 0 || dn != 0) {
         Position q{p.east_m + de, p.north_m + dn, p.alt_amsl_m};
