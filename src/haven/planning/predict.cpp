@@ -74,18 +74,6 @@ struct LegContext {
 };
 
 std::optional<Rejection> check_leg(const Context& ctx, const LegContext& node, const Leg& leg,
-                                   const LegFlags& flags);
-
-}  // namespace
-
-std::optional<Rejection> is_safe(const Context& ctx, const Node& node, const Leg& leg,
-                                 const LegFlags& flags) {
-  return check_leg(ctx, {node.caps, node.exempt_volumes, node.state.t_s}, leg, flags);
-}
-
-namespace {
-
-std::optional<Rejection> check_leg(const Context& ctx, const LegContext& node, const Leg& leg,
                                    const LegFlags& flags) {
   if (!finite(leg.from) || !finite(leg.to) || !std::isfinite(leg.t0_s) || !std::isfinite(leg.t1_s))
     return reject("invalid", "non-finite position or time", leg.from, node.t_s);
@@ -140,6 +128,11 @@ std::optional<Rejection> check_leg(const Context& ctx, const LegContext& node, c
 
 }  // namespace
 
+std::optional<Rejection> is_safe(const Context& ctx, const Node& node, const Leg& leg,
+                                 const LegFlags& flags) {
+  return check_leg(ctx, {node.caps, node.exempt_volumes, node.state.t_s}, leg, flags);
+}
+
 std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const Node& node,
                                                      const Outcome& outcome,
                                                      std::string_view schema,
@@ -148,17 +141,8 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
   // X' is the node with what the actions change; its capabilities are the search's to compute
   // (for a node it expands), and its health is only needed when the plan goes on: neither is
   // copied here. During the prediction the capabilities and exempt volumes are the node's.
+  pred.node = node.successor_base();
   Node& x = pred.node;
-  x.state = node.state;
-  x.battery = node.battery;
-  x.next = node.next;
-  x.depth = node.depth;
-  x.severity = node.severity;
-  x.goals_lost = node.goals_lost;
-  x.root = node.root;
-  x.exempt_volumes = node.exempt_volumes;
-  x.below_floor = node.below_floor;
-  x.ad_places = node.ad_places;
   const Capabilities& caps = node.caps;
   auto leg_context = [&] { return LegContext{caps, node.exempt_volumes, x.state.t_s}; };
   // A step per action and one more for a climb out (likewise the positions flown).

@@ -32,8 +32,7 @@ struct Context {
   const Options& options;
 };
 
-// A search node: the predicted state after the plan so far (the active path only). (A field
-// added here is copied by predict_forward too, which copies all but health and caps.)
+// A search node: the predicted state after the plan so far (the active path only).
 struct Node {
   State state;
   Battery battery;
@@ -48,6 +47,24 @@ struct Node {
   bool below_floor = false;                 // a start below the minimum height: climb out first
   // AD places already used on this path ("not in the same place twice").
   std::vector<std::string> ad_places;
+
+  // Where predict_forward starts the node after an action: every field but `health` (set when
+  // the plan goes on) and `caps` (computed by the search for a node it expands). A field added
+  // above is added here.
+  Node successor_base() const {
+    Node x;
+    x.state = state;
+    x.battery = battery;
+    x.next = next;
+    x.depth = depth;
+    x.severity = severity;
+    x.goals_lost = goals_lost;
+    x.root = root;
+    x.exempt_volumes = exempt_volumes;
+    x.below_floor = below_floor;
+    x.ad_places = ad_places;
+    return x;
+  }
 };
 
 enum class ActionKind { go_to, climb_to, maneuver, reconfigure, land, deploy };
