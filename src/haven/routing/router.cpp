@@ -13,7 +13,6 @@
 #include <map>
 #include <mutex>
 #include <numbers>
-#include <queue>
 #include <span>
 #include <unordered_map>
 #include <utility>
@@ -320,9 +319,9 @@ struct Router::Impl {
   }
   Search shortest(const Point& s, const Point& g, const std::vector<char>& blocked,
                   SegmentMemo& memo, Workspace& work) const;
-  Search astar(const Point& s, const Point& g, const std::vector<char>& in_set,
-               const std::vector<std::uint32_t>& set_list, const std::vector<char>& blocked,
-               SegmentMemo& memo, Workspace& work) const;
+  // One A* run over the working set held in `work` (in_set, set_list).
+  Search astar(const Point& s, const Point& g, const std::vector<char>& blocked, SegmentMemo& memo,
+               Workspace& work) const;
   // Segment (a, b), whose ends have memo keys ka and kb, enters no keep-out of the working set
   // and stays inside the inclusion.
   bool visible(const Point& a, const Point& b, std::uint32_t ka, std::uint32_t kb,
@@ -530,10 +529,10 @@ void Router::Impl::index_vertices() {
 }
 
 Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
-                                         const std::vector<char>& in_set,
-                                         const std::vector<std::uint32_t>& set_list,
                                          const std::vector<char>& blocked, SegmentMemo& memo,
                                          Workspace& work) const {
+  const std::vector<char>& in_set = work.in_set;
+  const std::vector<std::uint32_t>& set_list = work.set_list;
   // Nodes: 0 = start, 1 = goal, 2.. = the usable candidate vertices of the working set.
   std::vector<std::uint32_t>& ids = work.ids;  // node -> vertex id
   ids.clear();
@@ -577,7 +576,7 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
   parent.assign(n, kNone);
   std::vector<char>& closed = work.closed;
   closed.assign(n, 0);
-  // A binary heap on the kept buffer, ordered as std::priority_queue with std::greater<>.
+  // A binary heap (std::push_heap / pop_heap with std::greater<>) on the kept buffer.
   std::vector<Entry>& open = work.heap;
   open.clear();
   auto push = [&](const Entry& e) {
@@ -668,7 +667,7 @@ Router::Impl::Search Router::Impl::shortest(const Point& s, const Point& g,
         set_list.push_back(i);
       }
     std::sort(set_list.begin(), set_list.end());
-    Search result = astar(s, g, in_set, set_list, blocked, memo, work);
+    Search result = astar(s, g, blocked, memo, work);
     result.considered = set_list.size();
     if (!result.found) return result;
     hit.clear();

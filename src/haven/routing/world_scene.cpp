@@ -41,23 +41,15 @@ std::vector<KeepOutRef> keep_out_refs(const world::World& world, double alt_amsl
 Scene keep_outs_from_world(const world::World& world, double alt_amsl_m, double t_s,
                            const WorldSceneOptions& options) {
   Scene scene;
+  // Volumes, fences and obstacles all have an id and a footprint.
+  auto add = [&](const auto& item) {
+    scene.keep_outs.push_back({item.id, item.footprint.enu_polygon});
+  };
   for (const KeepOutRef& r : keep_out_refs(world, alt_amsl_m, t_s, options)) {
     switch (r.kind) {
-      case KeepOutRef::Kind::volume: {
-        const auto& v = world.volumes()[r.index];
-        scene.keep_outs.push_back({v.id, v.footprint.enu_polygon});
-        break;
-      }
-      case KeepOutRef::Kind::fence: {
-        const auto& f = world.fences()[r.index];
-        scene.keep_outs.push_back({f.id, f.footprint.enu_polygon});
-        break;
-      }
-      case KeepOutRef::Kind::obstacle: {
-        const auto& o = world.obstacles()[r.index];
-        scene.keep_outs.push_back({o.id, o.footprint.enu_polygon});
-        break;
-      }
+      case KeepOutRef::Kind::volume: add(world.volumes()[r.index]); break;
+      case KeepOutRef::Kind::fence: add(world.fences()[r.index]); break;
+      case KeepOutRef::Kind::obstacle: add(world.obstacles()[r.index]); break;
     }
   }
   const double until_s = std::max(t_s, options.until_s);
