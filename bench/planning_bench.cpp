@@ -223,36 +223,26 @@ void decision(benchmark::State& st, const std::string& situation, planning::Sear
   st.counters["validated"] = first.plan.validated ? 1 : 0;
   st.SetLabel(summary(first));
 }
+// Each configuration runs once: its 1,000 decisions are the repetitions.
+void once(benchmark::internal::Benchmark* b) { b->Iterations(1)->Unit(benchmark::kMillisecond); }
 void S1000(benchmark::State& st, const std::string& situation, planning::SearchMode mode) {
   decision(st, situation, mode, false);
 }
 void S1000Traced(benchmark::State& st, const std::string& situation, planning::SearchMode mode) {
   decision(st, situation, mode, true);
 }
-BENCHMARK_CAPTURE(S1000, lidar_bad / first, "lidar_bad", planning::SearchMode::first)
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(S1000, lidar_bad / best, "lidar_bad", planning::SearchMode::best)
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(S1000, ambiguity / first, "ambiguity", planning::SearchMode::first)
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(S1000, ambiguity / best, "ambiguity", planning::SearchMode::best)
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(S1000, lidar_bad / first, "lidar_bad", planning::SearchMode::first)->Apply(once);
+BENCHMARK_CAPTURE(S1000, lidar_bad / best, "lidar_bad", planning::SearchMode::best)->Apply(once);
+BENCHMARK_CAPTURE(S1000, ambiguity / first, "ambiguity", planning::SearchMode::first)->Apply(once);
+BENCHMARK_CAPTURE(S1000, ambiguity / best, "ambiguity", planning::SearchMode::best)->Apply(once);
 BENCHMARK_CAPTURE(S1000Traced, lidar_bad / first, "lidar_bad", planning::SearchMode::first)
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(once);
 BENCHMARK_CAPTURE(S1000Traced, lidar_bad / best, "lidar_bad", planning::SearchMode::best)
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(once);
 BENCHMARK_CAPTURE(S1000Traced, ambiguity / first, "ambiguity", planning::SearchMode::first)
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(once);
 BENCHMARK_CAPTURE(S1000Traced, ambiguity / best, "ambiguity", planning::SearchMode::best)
-    ->Iterations(1)
-    ->Unit(benchmark::kMillisecond);
+    ->Apply(once);
 
 const prognostics::Aircraft& s1000() {
   static const prognostics::Aircraft a =
