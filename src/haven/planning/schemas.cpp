@@ -485,6 +485,7 @@ class DivertSchema final : public Schema {
         }
         // Climb (or descend) to the route's height over the current spot first when the
         // aircraft is outside the band; then the route; then the landing.
+        c.outcome.actions.reserve(route->points.size() + 1);
         for (const auto& p : route->points)
           c.outcome.actions.push_back({ActionKind::go_to, route->id, p, 0, false});
         Action land;

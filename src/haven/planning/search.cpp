@@ -337,8 +337,6 @@ class Search {
     p.severity = pred.node.severity;
     p.goals_lost = pred.node.goals_lost;
     p.diagnoses = node_diagnoses(pred.node) - root_diagnoses_;
-    p.steps = path_steps_;
-    p.schemas = path_schemas_;
     p.site = outcome.site;
     p.route = outcome.route;
     p.energy_margin = pred.node.battery.soc_pessimistic - problem_.limits.soc_landing_reserve;
@@ -357,6 +355,9 @@ class Search {
       set_verdict(id, Verdict::accepted);
       return;
     }
+    // The steps only for a plan that is kept (the order above reads its figures alone).
+    p.steps = path_steps_;
+    p.schemas = path_schemas_;
     if (lazy) {
       // Bounded: after a run of improvements the newest ones are checked, so the search holds
       // the active path and a few plans, never one plan per improvement.

@@ -107,6 +107,10 @@ Battery::Battery(const BatteryParams& params) : form_(params.form) {
   const double rated_h = pack.peukert_rated_hours > 0.0 ? pack.peukert_rated_hours : 1.0;
   peukert_reference_a_ = pack.cell_capacity_ah * pack.parallel / rated_h;
   if (peukert_reference_a_ <= 0.0) peukert_reference_a_ = 1.0;
+  const double p = peukert_exponent_ - 1.0;
+  for (std::size_t n = 1; n < peukert_series_.size(); ++n)
+    peukert_series_[n] =
+        peukert_series_[n - 1] * (p - static_cast<double>(n - 1)) / static_cast<double>(n);
   if (ocv_.size() < 2) return;
   pieces_.reserve(ocv_.size() - 1);
   for (std::size_t i = 0; i + 1 < ocv_.size(); ++i) {
@@ -353,11 +357,9 @@ class Run {
 // |delta| ~ 1e-4 ... 3e-3 of an RK4 stage; beyond the cap of 1/64 pow is as fast.
 class NearOnePower {
  public:
-  explicit NearOnePower(double exponent) : p_(exponent) {
-    c_[0] = 1.0;
-    for (std::size_t n = 1; n < c_.size(); ++n)
-      c_[n] = c_[n - 1] * (exponent - static_cast<double>(n - 1)) / static_cast<double>(n);
-  }
+  // `series`: the binomial coefficients C(exponent, n) (Battery::peukert_series_), copied so
+  // that the evaluations below read them from the stack.
+  NearOnePower(double exponent, const std::array<double, 10>& series) : p_(exponent), c_(series) {}
   double operator()(double x) const { return evaluate(x, degree_for(x - 1.0)); }
   // The degree of the series good to 1e-16 for every |delta| <= delta_bound; -1: use pow.
   int degree_for(double delta_bound) const {
@@ -379,7 +381,7 @@ class NearOnePower {
 
  private:
   double p_;
-  std::array<double, 10> c_{};
+  std::array<double, 10> c_;
 };
 
 // expm1(z) / z, 1 at z = 0 (accurate for small z, where the closed forms below need it).
@@ -613,7 +615,7 @@ Prediction Predictor::predict(std::span<const Segment> segments, double start_so
   // A state whose speed the next is carried from (the speed depends on the current alone).
   CellDischarge::State ref{};
   bool have_ref = false;
-  const NearOnePower peukert(battery_.peukert_exponent_ - 1.0);
+  const NearOnePower peukert(battery_.peukert_exponent_ - 1.0, battery_.peukert_series_);
 
   double power_w = 0.0;
   Point last{};

@@ -192,6 +192,10 @@ class Battery {
   double charge_c_ = 0.0;
   double peukert_exponent_ = 1.0;
   double peukert_reference_a_ = 1.0;  // pack current at the rated discharge time
+  // The binomial series of x^(k-1) about x = 1, c_n = C(k-1, n), for the speed ratios of the
+  // cell integration: computed once here, since every prediction reads it (a chain of nine
+  // divisions per run otherwise). k = 1 gives x^0 = 1.
+  std::array<double, 10> peukert_series_{1.0};
 };
 
 // ---------------------------------------------------------------------------------------------

@@ -147,6 +147,27 @@ struct Sample {
   double t_s;
 };
 
+// The samples of one leg, made one at a time as they are checked rather than stored: `count`
+// of them; a maneuver's go up from its spot to `top_amsl_m` in the first half of its time.
+struct LegSamples {
+  std::size_t count = 0;
+  bool maneuver = false;
+  Position from, to;
+  double t0_s = 0, dt_s = 0, top_amsl_m = 0;
+  int n = 1;
+  Sample at(std::size_t i) const {
+    const int k = static_cast<int>(i);
+    if (maneuver)
+      return {{to.east_m, to.north_m, to.alt_amsl_m + (top_amsl_m - to.alt_amsl_m) * k / n},
+              t0_s + dt_s * 0.5 * k / n};
+    const double s = static_cast<double>(k) / n;
+    return {{from.east_m + (to.east_m - from.east_m) * s,
+             from.north_m + (to.north_m - from.north_m) * s,
+             from.alt_amsl_m + (to.alt_amsl_m - from.alt_amsl_m) * s},
+            t0_s + dt_s * s};
+  }
+};
+
 }  // namespace
 
 ValidateOptions options_for(const prognostics::Aircraft& a) {
@@ -195,7 +216,6 @@ Report validate(const planning::Plan& plan, const world::World& world,
   std::vector<prognostics::Segment> segments;
   double hover_after_s = 0;
   std::vector<char> fence_matters;
-  std::vector<Sample> samples;
   std::vector<std::size_t> near_volumes;  // whose boxes the leg's samples meet
   std::vector<std::size_t> in_now;        // sorted
 
@@ -240,15 +260,13 @@ Report validate(const planning::Plan& plan, const world::World& world,
     }
 
     // Samples along the leg (a maneuver: up and down over its spot).
-    samples.clear();
+    LegSamples samples{.from = prev, .to = st.position, .t0_s = prev_t, .dt_s = dt};
     if (st.kind == StepKind::maneuver) {
-      const double top = st.position.alt_amsl_m + std::max(0.0, st.maneuver_climb_m);
-      const int n =
+      samples.maneuver = true;
+      samples.top_amsl_m = st.position.alt_amsl_m + std::max(0.0, st.maneuver_climb_m);
+      samples.n =
           std::max(2, static_cast<int>(std::ceil(std::max(0.0, st.maneuver_climb_m) / opt.step_m)));
-      for (int k = 0; k <= n; ++k)
-        samples.push_back({{st.position.east_m, st.position.north_m,
-                            st.position.alt_amsl_m + (top - st.position.alt_amsl_m) * k / n},
-                           prev_t + dt * 0.5 * k / n});
+      samples.count = static_cast<std::size_t>(samples.n) + 1;
       if (st.maneuver_climb_m > 0 && cmax > 0 && dmax > 0) {
         const double t_up = st.maneuver_climb_m / cmax, t_down = st.maneuver_climb_m / dmax;
         if (dt + 1e-6 < t_up + t_down)
@@ -265,14 +283,8 @@ Report validate(const planning::Plan& plan, const world::World& world,
       const double len = std::hypot(dh, dz);
       int n = static_cast<int>(std::ceil(std::max(len / opt.step_m, dt / opt.step_s)));
       n = std::clamp(n, 1, static_cast<int>(std::min<std::size_t>(opt.max_samples, 1u << 20)));
-      samples.reserve(static_cast<std::size_t>(n) + 1);
-      for (int k = 0; k <= n; ++k) {
-        const double s = static_cast<double>(k) / n;
-        samples.push_back(
-            {{prev.east_m + (st.position.east_m - prev.east_m) * s,
-              prev.north_m + (st.position.north_m - prev.north_m) * s, prev.alt_amsl_m + dz * s},
-             prev_t + dt * s});
-      }
+      samples.n = n;
+      samples.count = static_cast<std::size_t>(n) + 1;
       if (dt > 0) segments.push_back({dt, dh / dt, dz / dt});
     } else if (dt > 0) {
       segments.push_back({dt, 0, 0});
@@ -282,9 +294,13 @@ Report validate(const planning::Plan& plan, const world::World& world,
     // exclusion whose box the leg's box misses, an inclusion that covers the whole leg. The
     // samples test only the others.
     fence_matters.assign(world.fences().size(), 1);
-    if (!samples.empty()) {
-      const world::Point2 from_xy{samples.front().p.east_m, samples.front().p.north_m};
-      const world::Point2 to_xy{samples.back().p.east_m, samples.back().p.north_m};
+    // The first and the last sample bound every other one in each coordinate (a + (b - a) s
+    // is monotone in s in floating point too), so their box is the box of all the samples.
+    const Sample first = samples.count ? samples.at(0) : Sample{};
+    const Sample last = samples.count ? samples.at(samples.count - 1) : Sample{};
+    if (samples.count) {
+      const world::Point2 from_xy{first.p.east_m, first.p.north_m};
+      const world::Point2 to_xy{last.p.east_m, last.p.north_m};
       const bg::model::linestring<world::Point2> leg{from_xy, to_xy};
       const auto leg_box = bg::return_envelope<world::Box2>(leg);
       for (std::size_t k = 0; k < world.fences().size(); ++k) {
@@ -294,6 +310,7 @@ Report validate(const planning::Plan& plan, const world::World& world,
           fence_matters[k] =
               !(bg::covered_by(from_xy, fp.enu_polygon) && bg::covered_by(to_xy, fp.enu_polygon) &&
                 ((from_xy.x() == to_xy.x() && from_xy.y() == to_xy.y()) ||
+                 detail::clear_of_edges(from_xy, to_xy, fp.enu_polygon) ||
                  bg::covered_by(leg, fp.enu_polygon)));
         else
           fence_matters[k] = bg::intersects(leg_box, fp.enu_box);
@@ -302,14 +319,13 @@ Report validate(const planning::Plan& plan, const world::World& world,
     // The volumes near the leg, found once: a sample can be inside only a volume whose box
     // meets the box of all the samples.
     near_volumes.clear();
-    if (!samples.empty()) {
-      world::Box2 region{{samples.front().p.east_m, samples.front().p.north_m},
-                         {samples.front().p.east_m, samples.front().p.north_m}};
-      for (const auto& smp : samples)
-        bg::expand(region, world::Point2{smp.p.east_m, smp.p.north_m});
+    if (samples.count) {
+      world::Box2 region{{first.p.east_m, first.p.north_m}, {first.p.east_m, first.p.north_m}};
+      bg::expand(region, world::Point2{last.p.east_m, last.p.north_m});
       near_volumes = world.volumes_meeting(region);
     }
-    for (const auto& smp : samples) {
+    for (std::size_t k = 0; k < samples.count; ++k) {
+      const Sample smp = samples.at(k);
       if (++rep.samples > opt.max_samples) {
         violate("timeline", "the plan is too long to check", smp.p, smp.t_s, i);
         return rep;
@@ -478,6 +494,49 @@ Report validate(const planning::Plan& plan, const world::World& world,
                    [](const Violation& a, const Violation& b) { return a.t_s < b.t_s; });
   return rep;
 }
+
+namespace detail {
+
+// The validator uses this before Boost's general relate (which sectionalizes, allocating, on
+// every leg). "Strictly" is by a margin far above the determinant's rounding (Shewchuk's bound is
+// ~3.3e-16 of its terms) and above the tolerance of Boost's own side test, which counts a point
+// within rounding of an edge as on it: a point Boost calls covered may be that close outside, so
+// anything this close is left to Boost.
+bool clear_of_edges(const world::Point2& a, const world::Point2& b, const world::Polygon2& poly) {
+  constexpr double kRelativeMargin = 1e-12;
+  // Sign of orient(p, q, r) when it is certain by the margin, else 0.
+  auto side = [](const world::Point2& p, const world::Point2& q, const world::Point2& r) {
+    const double l = (q.x() - p.x()) * (r.y() - p.y());
+    const double rt = (q.y() - p.y()) * (r.x() - p.x());
+    const double det = l - rt;
+    const double bound = kRelativeMargin * (std::abs(l) + std::abs(rt) + 1.0);
+    return det > bound ? 1 : det < -bound ? -1 : 0;
+  };
+  auto one_side = [&](const world::Point2& p, const world::Point2& q, const world::Point2& r1,
+                      const world::Point2& r2) {
+    const int s1 = side(p, q, r1), s2 = side(p, q, r2);
+    return s1 != 0 && s1 == s2;
+  };
+  const double lo_x = std::min(a.x(), b.x()), hi_x = std::max(a.x(), b.x());
+  const double lo_y = std::min(a.y(), b.y()), hi_y = std::max(a.y(), b.y());
+  auto ring_clear = [&](const auto& ring) {
+    for (std::size_t i = 0; i + 1 < ring.size(); ++i) {
+      const world::Point2& c = ring[i];
+      const world::Point2& d = ring[i + 1];
+      if (std::max(c.x(), d.x()) < lo_x || std::min(c.x(), d.x()) > hi_x ||
+          std::max(c.y(), d.y()) < lo_y || std::min(c.y(), d.y()) > hi_y)
+        continue;  // the boxes are apart
+      if (!one_side(a, b, c, d) && !one_side(c, d, a, b)) return false;
+    }
+    return true;
+  };
+  if (!ring_clear(poly.outer())) return false;
+  for (const auto& inner : poly.inners())
+    if (!ring_clear(inner)) return false;
+  return true;
+}
+
+}  // namespace detail
 
 planning::PlanChecker make_checker(const world::World& world, const prognostics::Aircraft* aircraft,
                                    const fml::CompiledModel* model, const planning::Health* health,

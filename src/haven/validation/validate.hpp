@@ -78,4 +78,11 @@ planning::PlanChecker make_checker(const world::World& world, const prognostics:
                                    const fml::CompiledModel* model, const planning::Health* health,
                                    const planning::State* start, ValidateOptions options = {});
 
+namespace detail {
+// True when segment ab surely touches no edge of the polygon's rings (every edge strictly on one
+// side of the segment's line or the segment strictly on one side of the edge's, beyond rounding).
+// With both ends covered by the polygon, the segment is then covered by it (exposed for tests).
+bool clear_of_edges(const world::Point2& a, const world::Point2& b, const world::Polygon2& polygon);
+}  // namespace detail
+
 }  // namespace haven::validation

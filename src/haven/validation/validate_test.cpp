@@ -5,6 +5,10 @@
 #include <algorithm>
 #include <array>
 
+#include <boost/geometry/algorithms/correct.hpp>
+#include <boost/geometry/algorithms/covered_by.hpp>
+#include <boost/geometry/algorithms/is_valid.hpp>
+#include <boost/geometry/geometries/linestring.hpp>
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
@@ -327,6 +331,65 @@ RC_GTEST_PROP(ValidatorProperty, TheSearchAnswersWithinItsBudget, ()) {
   const auto d = s.decide(true);
   RC_ASSERT(d.trace.expanded <= s.options.budget.max_nodes);
   RC_ASSERT(d.plan.validated);
+}
+
+// The per-leg shortcut for inclusion fences: a segment with both ends covered that
+// detail::clear_of_edges finds clear of every edge must be covered, by Boost's own relate (the
+// oracle), on random non-convex polygons with holes, with ends that are often the polygon's
+// vertices or points of its edges (the touching cases the error bound must leave to Boost).
+RC_GTEST_PROP(ValidatorProperty, ASegmentClearOfEveryEdgeBetweenCoveredEndsIsCovered, ()) {
+  namespace bg = boost::geometry;
+  auto star = [](int k, double r_min, double r_max) {
+    std::vector<double> angles;
+    for (int i = 0; i < k; ++i) angles.push_back(*rc::gen::inRange(0, 3600) / 3600.0 * 2 * M_PI);
+    std::sort(angles.begin(), angles.end());
+    angles.erase(std::unique(angles.begin(), angles.end()), angles.end());
+    std::vector<world::Point2> ring;
+    for (double a : angles) {
+      const double r = r_min + (r_max - r_min) * (*rc::gen::inRange(0, 1000) / 1000.0);
+      ring.push_back({r * std::cos(a), r * std::sin(a)});
+    }
+    return ring;
+  };
+  world::Polygon2 poly;
+  const auto outer = star(*rc::gen::inRange(3, 13), 40.0, 100.0);
+  RC_PRE(outer.size() >= 3u);
+  for (const auto& p : outer) poly.outer().push_back(p);
+  if (*rc::gen::arbitrary<bool>()) {
+    poly.inners().emplace_back();
+    for (const auto& p : star(*rc::gen::inRange(3, 8), 5.0, 19.0)) poly.inners()[0].push_back(p);
+    RC_PRE(poly.inners()[0].size() >= 3u);
+  }
+  bg::correct(poly);
+  RC_PRE(bg::is_valid(poly));  // a hole poking out of a thin star is no polygon
+  std::vector<world::Point2> corners(poly.outer().begin(), poly.outer().end());
+  for (const auto& inner : poly.inners()) corners.insert(corners.end(), inner.begin(), inner.end());
+  auto point = [&] {
+    switch (*rc::gen::inRange(0, 6)) {
+      case 0: return corners[*rc::gen::inRange<std::size_t>(0, corners.size())];
+      case 1: {  // on an edge
+        const std::size_t i = *rc::gen::inRange<std::size_t>(0, poly.outer().size() - 1);
+        const double t = *rc::gen::inRange(0, 1000) / 1000.0;
+        const auto& c = poly.outer()[i];
+        const auto& d = poly.outer()[i + 1];
+        return world::Point2{c.x() + (d.x() - c.x()) * t, c.y() + (d.y() - c.y()) * t};
+      }
+      case 2:
+      case 3: {  // near the middle, where segments often stay inside (or cross a hole)
+        const double r = *rc::gen::inRange(0, 300) / 10.0;
+        const double a = *rc::gen::inRange(0, 3600) / 3600.0 * 2 * M_PI;
+        return world::Point2{r * std::cos(a), r * std::sin(a)};
+      }
+      default:
+        return world::Point2{*rc::gen::inRange(-1000, 1000) / 10.0,
+                             *rc::gen::inRange(-1000, 1000) / 10.0};
+    }
+  };
+  const world::Point2 a = point(), b = point();
+  RC_PRE(bg::covered_by(a, poly) && bg::covered_by(b, poly));
+  const bool clear = detail::clear_of_edges(a, b, poly);
+  RC_TAG(clear ? "clear" : "touches or crosses");
+  if (clear) RC_ASSERT(bg::covered_by(bg::model::linestring<world::Point2>{a, b}, poly));
 }
 
 }  // namespace
