@@ -98,9 +98,9 @@ Belief believe(const fml::CompiledModel* model, const planning::Health* health,
       // A group's impact holds while a group of two or more of its faults is ambiguous.
       for (const auto& g : health->groups) {
         if (g.faults.size() < 2) continue;
-        const std::set<std::size_t> mine(imp.faults.begin(), imp.faults.end());
         bool sub = true;
-        for (std::size_t f : g.faults) sub = sub && mine.count(f) > 0;
+        for (std::size_t f : g.faults)
+          sub = sub && std::find(imp.faults.begin(), imp.faults.end(), f) != imp.faults.end();
         any = any || sub;
       }
     }
