@@ -265,6 +265,9 @@ struct Router::Impl {
     std::vector<Facts> facts;
     std::vector<Hit> hits;
     std::uint32_t goal = 0;  // a query's memo: its goal's key (goal_key_for)
+    // A query's memo: the distance of every vertex to its goal (the A* heuristic), kept by the
+    // router for a shared goal key (heuristic_for); null: computed in each run.
+    const std::vector<double>* goal_distances = nullptr;
   };
   // Facts about vertex-to-vertex segments hold for every query: kept across queries (the planner
   // keeps a router while the keep-outs stay the same, and asks it again every decision cycle),
@@ -290,6 +293,23 @@ struct Router::Impl {
       return query_goal_key();
     }
     return it->second;
+  }
+
+  // Per shared goal key, every vertex's distance to that goal: the same in every query to a
+  // landing site, so computed once instead of in each A* run (up to a bound on memory).
+  // Guarded by shared_memo_mutex; entries are never erased, so a pointer to one stays valid.
+  static constexpr std::size_t kGoalDistancesMax = std::size_t{1} << 22;  // doubles, 32 MiB
+  mutable std::unordered_map<std::uint32_t, std::vector<double>> goal_distances;
+  mutable std::size_t goal_distances_size = 0;
+  const std::vector<double>* goal_distances_for(std::uint32_t goal_key, const Point& goal) const {
+    if (!shared_key(goal_key) || goal_key == query_goal_key()) return nullptr;
+    const std::lock_guard lock(shared_memo_mutex);
+    if (auto it = goal_distances.find(goal_key); it != goal_distances.end()) return &it->second;
+    if (goal_distances_size + vertices.size() > kGoalDistancesMax) return nullptr;
+    std::vector<double> d(vertices.size());
+    for (std::size_t v = 0; v < vertices.size(); ++v) d[v] = distance(vertices[v].p, goal);
+    goal_distances_size += d.size();
+    return &goal_distances.emplace(goal_key, std::move(d)).first->second;
   }
 
   // The buffers of one query's A* runs and working sets, kept from run to run so that the many
@@ -569,7 +589,9 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
   };
   std::vector<double>& to_goal = work.to_goal;  // the heuristic, once per node
   to_goal.resize(n);
-  for (std::uint32_t w = 0; w < n; ++w) to_goal[w] = distance(point_of(w), g);
+  for (std::uint32_t w = 0; w < n; ++w)
+    to_goal[w] =
+        w >= 2 && memo.goal_distances ? (*memo.goal_distances)[ids[w]] : distance(point_of(w), g);
   std::vector<double>& best = work.best;
   best.assign(n, kInf);
   std::vector<std::uint32_t>& parent = work.parent;
@@ -928,6 +950,7 @@ void RouteQuery::State::begin(Point from_point, Point to_point) {
   }
 
   memo.goal = m.goal_key_for(to);
+  memo.goal_distances = m.goal_distances_for(memo.goal, to);
   std::vector<char> none(m.vertices.size(), 0);
   Router::Impl::Search best = m.shortest(start, to, none, memo, *work);
   searches = 1;

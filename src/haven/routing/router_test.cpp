@@ -470,14 +470,16 @@ RC_GTEST_PROP(Router, MatchesTheBruteForceShortestPathOnRandomScenes, ()) {
     for (std::size_t j = i + 1; j < r.routes.size(); ++j)
       RC_ASSERT(!homotopic(r.routes[i].points, r.routes[j].points, grown));
 
-  // What a router keeps between queries (facts about vertex-to-vertex segments) never changes an
-  // answer: a router of the same scene that has answered other queries first gives the same
-  // routes, bit for bit; and so does the lazy query, one route at a time.
+  // What a router keeps between queries (facts about vertex-to-vertex segments, the vertices'
+  // distances to a goal asked for before) never changes an answer: a router of the same scene
+  // that has answered other queries first — to other goals and to this one from elsewhere —
+  // gives the same routes, bit for bit; and so does the lazy query, one route at a time.
   auto warm = Router::build(scene, RouterOptions{.margin_m = margin});
   RC_ASSERT(warm.has_value());
   for (int k = 0; k < 3; ++k) {
     const auto a = free_point(), b = free_point();
     if (a && b) (void)warm->route(*a, *b, 2);
+    if (a) (void)warm->route(*a, g, 2);
   }
   (void)warm->route(g, s, 2);
   const RouteResult again = warm->route(s, g, 2);
