@@ -13,6 +13,7 @@
 #include "haven/planning/detail/test_fixtures.hpp"
 #include "haven/planning/predict.hpp"
 #include "haven/planning/search.hpp"
+#include "haven/planning/world_adapter.hpp"
 
 namespace haven::planning {
 namespace {
@@ -940,6 +941,48 @@ RC_GTEST_PROP(SearchProperty, AnswersWithinTheNodeBudgetAlways, ()) {
   const auto d = c.decide();
   RC_ASSERT(d.trace.expanded <= c.options.budget.max_nodes);
   RC_ASSERT(!d.plan.schemas.empty() || d.plan.terminal == Terminal::mission_complete);
+}
+
+// Over flat terrain the ceiling check finds the highest of its samples without scanning them:
+// it must be what the scan of every sample finds — the definition, written out here (samples
+// every 10 m, the first that reaches the highest) — for legs that climb, descend or stay level,
+// down to climbs so small that the last samples round to the same height.
+RC_GTEST_PROP(WorldAirspaceProperty, TheHighestSampleOverFlatTerrainIsTheScansOne, ()) {
+  world::WorldData d;
+  const double ground = *rc::gen::inRange(-50, 500);
+  d.terrain.flat_elevation_amsl_m = ground;
+  auto w = world::World::build(std::move(d));
+  RC_ASSERT(w.has_value());
+  const WorldAirspace air(*w);
+  auto coordinate = [] { return *rc::gen::inRange(-200000, 200000) / 100.0; };
+  Leg leg;
+  leg.from = {coordinate(), coordinate(), ground + *rc::gen::inRange(0, 12000) / 100.0};
+  leg.to = {coordinate(), coordinate(), leg.from.alt_amsl_m};
+  switch (*rc::gen::inRange(0, 4)) {
+    case 0: leg.to.alt_amsl_m += *rc::gen::inRange(1, 5000) / 100.0; break;  // climbs
+    case 1: leg.to.alt_amsl_m -= *rc::gen::inRange(1, 5000) / 100.0; break;  // descends
+    case 2: leg.to.alt_amsl_m += *rc::gen::inRange(1, 1000) * 1e-14; break;  // barely climbs
+    default: break;                                                          // level
+  }
+  leg.t0_s = 0;
+  leg.t1_s = 10;
+  const auto profile = air.terrain_along(leg);
+  const double len = std::hypot(leg.to.east_m - leg.from.east_m, leg.to.north_m - leg.from.north_m);
+  const int n = std::clamp(static_cast<int>(len / 10.0), 1, 1000);
+  double highest = -std::numeric_limits<double>::infinity();
+  Position at;
+  for (int i = 0; i <= n; ++i) {
+    const double s = static_cast<double>(i) / n;
+    const Position q{leg.from.east_m + (leg.to.east_m - leg.from.east_m) * s,
+                     leg.from.north_m + (leg.to.north_m - leg.from.north_m) * s,
+                     leg.from.alt_amsl_m + (leg.to.alt_amsl_m - leg.from.alt_amsl_m) * s};
+    if (q.alt_amsl_m - ground > highest) {
+      highest = q.alt_amsl_m - ground;
+      at = q;
+    }
+  }
+  RC_ASSERT(profile.max_agl_m == highest);
+  RC_ASSERT(profile.max_at == at);
 }
 
 }  // namespace
