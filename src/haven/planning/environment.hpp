@@ -133,6 +133,12 @@ class EnergyModel {
   // the SoC fraction a straight flight of `distance_m` at no more than `max_speed_mps` needs
   // at least, in the pessimistic corner. Must never exceed what `fly` would use.
   virtual double min_soc_for_distance(double distance_m, double max_speed_mps) const = 0;
+  // The pessimistic state of charge after hovering `hover_s` from `start`: what `fly` gives
+  // there, for the landing's hover allowance, which reads nothing else (a model may then skip
+  // its nominal run).
+  virtual double hover_soc_pessimistic(const Battery& start, double hover_s) const {
+    return fly(start, 0, 0, 0, 0, hover_s).end.soc_pessimistic;
+  }
 };
 
 // A simple constant-power model (hover power for everything, climb adds m·g·h/η): used when no

@@ -302,8 +302,7 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
         const double hover =
             outcome.terminal == Terminal::land_now ? 0.0 : ctx.limits.landing_hover_s;
         if (auto r = fly(ground, 0, lflags, 0)) return std::unexpected(*r);
-        const auto allowance = ctx.energy.fly(x.battery, 0, 0, 0, 0, hover);
-        const double touchdown_soc = allowance.end.soc_pessimistic;
+        const double touchdown_soc = ctx.energy.hover_soc_pessimistic(x.battery, hover);
         if (touchdown_soc < ctx.limits.soc_landing_reserve - 1e-12)
           return std::unexpected(reject(
               "landing_reserve",

@@ -353,6 +353,16 @@ SegmentEnergy PrognosticsEnergy::fly(const Battery& start, double horizontal_m, 
   return e;
 }
 
+double PrognosticsEnergy::hover_soc_pessimistic(const Battery& start, double hover_s) const {
+  if (!(hover_s > 0)) return start.soc_pessimistic;  // fly's answer without a segment
+  // The pessimistic run of `fly` alone: the same segment, the same start.
+  const prognostics::Segment hover{.duration_s = hover_s};
+  return predictor_
+      .predict(std::span(&hover, 1), std::clamp(start.soc_pessimistic, 0.0, 1.0), pessimistic_,
+               corner_)
+      .end_soc_fraction;
+}
+
 double PrognosticsEnergy::min_soc_for_distance(double distance_m, double max_speed_mps) const {
   if (!(max_speed_mps > 0) || !std::isfinite(distance_m) || distance_m <= 0) return 0;
   // The corner never flies on less than its hover power (forward factor 1, no benefit), and

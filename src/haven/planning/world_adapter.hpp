@@ -72,6 +72,7 @@ class PrognosticsEnergy final : public EnergyModel {
   SegmentEnergy fly(const Battery& start, double horizontal_m, double speed_mps, double climb_m,
                     double vertical_rate_mps, double hover_s) const override;
   double min_soc_for_distance(double distance_m, double max_speed_mps) const override;
+  double hover_soc_pessimistic(const Battery& start, double hover_s) const override;
 
  private:
   prognostics::Predictor predictor_;

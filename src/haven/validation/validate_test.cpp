@@ -333,6 +333,17 @@ RC_GTEST_PROP(ValidatorProperty, TheSearchAnswersWithinItsBudget, ()) {
   RC_ASSERT(d.plan.validated);
 }
 
+// The landing's hover allowance asks the energy model for the pessimistic charge alone; the
+// prognostics model answers with its pessimistic run only, which must be `fly`'s, bit for bit.
+RC_GTEST_PROP(ValidatorProperty, TheHoverAllowanceIsFlysPessimisticCharge, ()) {
+  const planning::PrognosticsEnergy energy(s1000());
+  const planning::Battery start{*rc::gen::inRange(0, 1001) / 1000.0,
+                                *rc::gen::inRange(0, 1001) / 1000.0};
+  const double hover_s = *rc::gen::element(0.0, -1.0, 0.5, 10.0, 90.0, 600.0, 5000.0);
+  RC_ASSERT(energy.hover_soc_pessimistic(start, hover_s) ==
+            energy.fly(start, 0, 0, 0, 0, hover_s).end.soc_pessimistic);
+}
+
 // The per-leg shortcut for inclusion fences: a segment with both ends covered that
 // detail::clear_of_edges finds clear of every edge must be covered, by Boost's own relate (the
 // oracle), on random non-convex polygons with holes, with ends that are often the polygon's
