@@ -275,6 +275,12 @@ struct Router::Impl {
   static constexpr std::size_t kSharedMemoMaxSegments = std::size_t{1} << 18;  // ~20 MiB
   mutable std::mutex shared_memo_mutex;
   mutable SegmentMemo shared_memo;
+  // For a small graph the shared memo finds a vertex-to-vertex segment's facts by the vertex
+  // pair in a table (slot + 1; 0 = none yet) rather than by hashing its key: that lookup comes
+  // on every A* pop, and a table of a few thousand cells stays in cache where the hash map's
+  // buckets do not. Made on first use; guarded by shared_memo_mutex.
+  static constexpr std::size_t kDensePairsMaxVertices = 256;  // a table of at most 256 KiB
+  mutable std::vector<std::uint32_t> dense_pairs;
   // Memo keys of the query's two free points (vertex ids come first). A goal asked for again and
   // again — the planner's landing sites, fixed in the world — gets a key of its own above these,
   // so that what a vertex-to-goal segment meets is kept across queries like vertex-to-vertex
@@ -447,22 +453,39 @@ auto Router::Impl::with_facts(const Point& a, const Point& b, std::uint32_t ka, 
   const Point& lo = swap ? b : a;
   const Point& hi = swap ? a : b;
   const std::uint64_t key = swap ? (std::uint64_t{kb} << 32) | ka : (std::uint64_t{ka} << 32) | kb;
+  // The segment's facts, new in `memo` (the keep-outs whose boxes it meets, none tested yet).
+  auto add_facts = [&](SegmentMemo& memo) {
+    SegmentMemo::Facts facts;
+    facts.begin = static_cast<std::uint32_t>(memo.hits.size());
+    for (auto it = index.qbegin(bgi::intersects(Segment2(lo, hi))); it != index.qend(); ++it)
+      memo.hits.push_back({it->second, -1});
+    facts.count = static_cast<std::uint32_t>(memo.hits.size()) - facts.begin;
+    memo.facts.push_back(facts);
+    return static_cast<std::uint32_t>(memo.facts.size() - 1);
+  };
+  auto apply = [&](SegmentMemo& memo, std::uint32_t slot) {
+    SegmentMemo::Facts& facts = memo.facts[slot];
+    return f(facts, std::span(memo.hits).subspan(facts.begin, facts.count), lo, hi);
+  };
   auto run = [&](SegmentMemo& memo) {
     const auto [slot, fresh] =
         memo.index.try_emplace(key, static_cast<std::uint32_t>(memo.facts.size()));
-    if (fresh) {
-      SegmentMemo::Facts facts;
-      facts.begin = static_cast<std::uint32_t>(memo.hits.size());
-      for (auto it = index.qbegin(bgi::intersects(Segment2(lo, hi))); it != index.qend(); ++it)
-        memo.hits.push_back({it->second, -1});
-      facts.count = static_cast<std::uint32_t>(memo.hits.size()) - facts.begin;
-      memo.facts.push_back(facts);
-    }
-    SegmentMemo::Facts& facts = memo.facts[slot->second];
-    return f(facts, std::span(memo.hits).subspan(facts.begin, facts.count), lo, hi);
+    if (fresh) add_facts(memo);
+    return apply(memo, slot->second);
   };
   if (shared_key(ka) && shared_key(kb)) {
     const std::lock_guard lock(shared_memo_mutex);
+    const std::uint32_t lo_key = swap ? kb : ka, hi_key = swap ? ka : kb;
+    if (hi_key < vertices.size() && vertices.size() <= kDensePairsMaxVertices) {
+      // Both ends vertices of a small graph: the slot from the table by vertex pair.
+      if (dense_pairs.empty()) dense_pairs.assign(vertices.size() * vertices.size(), 0);
+      std::uint32_t& cell = dense_pairs[lo_key * vertices.size() + hi_key];
+      if (cell == 0) {
+        if (shared_memo.facts.size() >= kSharedMemoMaxSegments) return run(local);
+        cell = add_facts(shared_memo) + 1;
+      }
+      return apply(shared_memo, cell - 1);
+    }
     if (shared_memo.facts.size() < kSharedMemoMaxSegments || shared_memo.index.count(key))
       return run(shared_memo);
   }
