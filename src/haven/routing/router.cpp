@@ -304,7 +304,7 @@ struct Router::Impl {
   // Per shared goal key, every vertex's distance to that goal: the same in every query to a
   // landing site, so computed once instead of in each A* run (up to a bound on memory).
   // Guarded by shared_memo_mutex; entries are never erased, so a pointer to one stays valid.
-  static constexpr std::size_t kGoalDistancesMax = std::size_t{1} << 22;  // doubles, 32 MiB
+  static constexpr std::size_t kGoalDistancesMax = std::size_t{1} << 20;  // doubles, 8 MiB
   mutable std::unordered_map<std::uint32_t, std::vector<double>> goal_distances;
   mutable std::size_t goal_distances_size = 0;
   const std::vector<double>* goal_distances_for(std::uint32_t goal_key, const Point& goal) const {
