@@ -532,10 +532,12 @@ TEST(MonitorSemantics, LaggingConnectivesMatchTheReferenceWhenTheirOperandsCatch
 // the first `short_ones`, then of 64 to 64 + spread - 1, with runs of about 6 and 60 equal
 // samples in turn (a window of 64 steps then often holds no event or one): in blocks of 64
 // (aligned to the words, and off by 3 after the first short block), of 1, 29 and 100, against
-// the reference, step by step as well.
+// the reference, step by step as well (or in the given blocks).
 void expect_each_matches_the_reference_a_word_at_a_time(std::span<const char* const> formulas,
                                                         std::uint32_t seed, int traces,
-                                                        int short_ones, std::uint32_t spread) {
+                                                        int short_ones, std::uint32_t spread,
+                                                        const std::vector<std::size_t>& blocks = {
+                                                            64, 64, 3, 64, 64, 1, 29, 100}) {
   SlowTraces slow(seed);
   expect_each_matches_the_reference(
       formulas, traces,
@@ -543,7 +545,7 @@ void expect_each_matches_the_reference_a_word_at_a_time(std::span<const char* co
         return slow.make(t < short_ones ? t * 40 : 64 + static_cast<int>(slow.next() % spread),
                          t % 2 == 0 ? 6 : 60);
       },
-      {64, 64, 3, 64, 64, 1, 29, 100});
+      blocks);
 }
 
 // The synchronous nodes' word-parallel kernels (a block's verdicts as two 64-bit masks): AND /
@@ -628,6 +630,23 @@ TEST(MonitorSemantics, LaggingConnectivesMatchTheReferenceAWordAtATime) {
                             "(G[0,70] p && q) && F[0,65] !q",
                             "(G[0,70] p xor q) || F[0,30] (p && G[0,3] q)"};
   expect_each_matches_the_reference_a_word_at_a_time(formulas, 1223u, 6, 2, 336);
+}
+
+// H / O over children that may lag, a block at a time (historically_block): a G / F / U child
+// emitting one verdict a step or in bursts, windows around a word's width (w = hi - lo of 0, 1,
+// 63, 64, 65, 130), lo up to 70 (the child's count then below the pending step's window end, the
+// steps decided early by a false), read as is and negated, nested, on traces of 0-399 steps;
+// also with blocks of one (the step kernel) between the blocks, which go on from the state a
+// block leaves.
+TEST(MonitorSemantics, LaggingPastOperatorsMatchTheReferenceAWordAtATime) {
+  const char* formulas[] = {
+      "H[0,0] F[0,1] p",        "H[0,3] G[0,5] p",          "O[1,2] G[0,9] !p",
+      "H[0,63] F[0,2] q",       "O[2,66] G[0,70] p",        "H[64,65] F[0,40] p",
+      "H[5,135] G[0,100] q",    "O[70,70] G[3,64] p",       "H[0,10] (p U[0,20] q)",
+      "H[0,4] (G[0,3] p && q)", "O[0,2] H[1,65] F[0,30] !q"};
+  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1224u, 6, 2, 336);
+  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1225u, 6, 2, 336,
+                                                     {64, 1, 40, 1, 1, 64, 2, 1, 100, 1});
 }
 
 TEST(MonitorSemantics, FutureVerdictsComeAsSoonAsDecided) {
