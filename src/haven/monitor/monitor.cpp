@@ -479,51 +479,6 @@ void lagging_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base
   }
 }
 
-// H[lo,hi] over a child that may lag, steps [base, base + count) at once (what
-// advance_historically does a step at a time). After step k = base + t, with P the child's count
-// then and z the last false child verdict below P, a pending step i is decided iff its window
-// [i - hi, i - lo] is complete (i < P + lo) or holds z (for i >= P + lo its known part is
-// [i - hi, P): i <= z + hi); both are prefixes, so `done` is min(k + 1, max(done, P + lo,
-// z + hi + 1)), z kept by a scan of each child verdict once. The values of the block's decided
-// steps are then those of historically_sync_block over the child's verdicts emitted by the
-// block's end (a decided step's window is complete, or holds a false), 64 steps at a time, with
-// the last false / unknown before each word. r0 / s0 / s1 (the next child position to read, the
-// last false and unknown before it) are left as advance_historically may find them: r0 no
-// further than the next pending step's window end + 1 nor than the child's count.
-void historically_block(TNode& n, const Reader& c, std::int64_t base, std::int64_t count) {
-  const std::int64_t first = n.done;
-  std::int64_t done = first, z = n.s0, scan = n.r0;
-  for (std::int64_t t = 0; t < count; ++t) {
-    const std::int64_t p = c.avail(base, t);
-    for (; scan < p; ++scan) z = c.at(scan) == kNo ? scan : z;
-    done = std::max(done, std::min(base + t + 1, std::max(p + n.lo, z + n.hi + 1)));
-    n.done_at[t] = static_cast<std::int32_t>(done - base);
-  }
-  const std::int64_t emitted = c.avail(base, count - 1);
-  // Child positions from r0 to the first decided step's window end are not in s0 / s1 yet.
-  std::int64_t cover = n.r0;
-  for (; cover < std::min(first - n.lo, emitted); ++cover) {
-    const std::uint8_t v = c.at(cover);
-    n.s0 = v == kNo ? cover : n.s0;
-    n.s1 = v == kUnknown ? cover : n.s1;
-  }
-  const std::int64_t w = n.hi - n.lo;
-  for (std::int64_t i = first; i < done; i += kBlock) {
-    const std::int64_t m = std::min(kBlock, done - i), from = i - n.lo;
-    const Masks x = read_masks(c, from, m);
-    const std::uint64_t steps = low_bits(m);
-    // positions before 0 hold nothing, nor those the child has not emitted
-    const std::uint64_t valid = steps & ~low_bits(-from) & low_bits(emitted - from);
-    const std::uint64_t no_bits = ~(x.yes | x.unk) & valid, unk_bits = x.unk & valid;
-    const std::uint64_t no = (smear(no_bits, w) | low_bits(n.s0 - from + w + 1)) & steps;
-    const std::uint64_t unk = (smear(unk_bits, w) | low_bits(n.s1 - from + w + 1)) & steps & ~no;
-    n.s0 = last_position(no_bits, from, n.s0);
-    n.s1 = last_position(unk_bits, from, n.s1);
-    push_masks(n, {steps & ~(no | unk), unk}, m);
-  }
-  n.r0 = std::max(cover, std::min(done - n.lo, emitted));
-}
-
 // A reference to a compiled subformula: its node, read negated or not.
 struct TRef {
   std::uint32_t node = 0;
@@ -1094,8 +1049,8 @@ struct Monitor::Impl {
           }
         }
       };
-      // Synchronous: the word-parallel kernels; lagging: the block kernels of AND / XOR and H,
-      // and of G and U over synchronous operands.
+      // Synchronous: the word-parallel kernels; lagging: the block kernels of AND / XOR and of
+      // G and U over synchronous operands.
       auto sync_words = [&](auto&& kernel, auto&& block_kernel) {
         by_blocks([&] { sync(kernel); }, block_kernel);
       };
@@ -1163,9 +1118,9 @@ struct Monitor::Impl {
               until_sync_block);
           break;
         case TOp::historically:
-          lagging_words([base](TNode& n, R a, R, I k,
-                               I t) { advance_historically(n, a, a.avail(base, t), k); },
-                        [](TNode& n, R a, R, I b, I c) { historically_block(n, a, b, c); });
+          lagging([base](TNode& n, R a, R, I k, I t) {
+            advance_historically(n, a, a.avail(base, t), k);
+          });
           break;
         case TOp::since:
           lagging([base](TNode& n, R a, R b, I k, I t) {
