@@ -168,7 +168,6 @@ struct TNode {
   // step t.
   std::int32_t* done_at = nullptr;
 
-  std::uint8_t get(std::int64_t j) const { return static_cast<std::uint8_t>(buf[j & mask]); }
   void push(std::uint8_t v) {
     buf[done & mask] = static_cast<Truth>(v);
     ++done;
@@ -180,6 +179,12 @@ struct TNode {
 // block before its parents read it; 64 steps amortise the per-node, per-block work (dispatch,
 // loading the node's state) to a fraction of a cycle a step.
 constexpr std::int64_t kBlock = 64;
+// What a synchronous node's done_at would hold: t + 1 verdicts after the block's step t.
+constexpr std::array<std::int32_t, kBlock> kCountAfter = [] {
+  std::array<std::int32_t, kBlock> a{};
+  for (std::int32_t t = 0; t < kBlock; ++t) a[static_cast<std::size_t>(t)] = t + 1;
+  return a;
+}();
 
 // How a kernel reads one child during a block.
 struct Reader {
@@ -550,6 +555,9 @@ struct Monitor::Impl {
 
   std::vector<std::uint32_t> formula_top;
   std::vector<std::uint32_t> formula_read;  // how the top node is read: as is or negated
+  // How the reporting reads each formula's top node, side by side (set by size_buffers); a
+  // synchronous top's done_at is kCountAfter, so that every top has one.
+  std::vector<Reader> tops;
   std::vector<std::int64_t> formula_reported;
   std::vector<std::uint32_t> watch_vnode, action_vnode;
 
@@ -574,6 +582,10 @@ struct Monitor::Impl {
   std::int64_t k = 0;  // steps taken
   bool finished = false;
   std::vector<FormulaVerdict> verdicts;
+  // The verdicts of the current step_block() call so far: verdicts[0, verdict_count). Until the
+  // call returns, `verdicts` keeps the entries beyond (the previous call's, or the spare entry),
+  // so that sizing it for a block constructs only what the previous call had not.
+  std::size_t verdict_count = 0;
   std::vector<TestRecord> records;
   std::vector<std::vector<TestResult>> spare_results;  // storage of records already handed out
 
@@ -857,6 +869,11 @@ struct Monitor::Impl {
         n.done_at = done_at.data() + next;
         next += static_cast<std::size_t>(kBlock);
       }
+    }
+    tops.clear();
+    for (std::size_t f = 0; f < formula_top.size(); ++f) {
+      tops.push_back(reader(formula_top[f], formula_read[f]));
+      if (tops.back().done_at == nullptr) tops.back().done_at = kCountAfter.data();
     }
   }
 
@@ -1377,31 +1394,29 @@ struct Monitor::Impl {
   // count being known before (each formula's count after the block's last step), and each
   // formula's first verdict of a step is written whether or not there is one and kept only if
   // there is (most formula-steps decide zero or one verdict: no branch on that), into one spare
-  // entry at the end. A block of one step appends them (sizing the vector twice a step costs
-  // more than it saves there).
+  // entry at the end; the vector only grows here (verdict_count), so that the entries the
+  // previous call left are overwritten, not constructed again. A block of one step appends them
+  // (sizing the vector twice a step costs more than it saves there).
   template <bool kInPlace>
   void report_block(std::int64_t base, std::int64_t count, bool at_end) {
-    auto done_after = [&](const TNode& top, std::int64_t t) {
-      return base + (top.done_at != nullptr ? top.done_at[t] : t + 1);
-    };
-    std::size_t w = verdicts.size();
+    std::size_t w = verdict_count;
     if constexpr (kInPlace) {
       std::size_t total = 0;
-      for (std::size_t f = 0; f < formula_top.size(); ++f)
-        total += static_cast<std::size_t>(done_after(tnodes[formula_top[f]], count - 1) -
-                                          formula_reported[f]);
-      verdicts.resize(w + total + 1);
+      for (std::size_t f = 0; f < tops.size(); ++f)
+        total += static_cast<std::size_t>(base + tops[f].done_at[count - 1] - formula_reported[f]);
+      verdicts.resize(std::max(verdicts.size(), w + total + 1));
+    } else {
+      verdicts.resize(w);
     }
     for (std::int64_t t = 0; t < count; ++t) {
       const std::int64_t decided = base + t + (at_end ? 1 : 0);
       const std::size_t first = w;
-      for (std::size_t f = 0; f < formula_top.size(); ++f) {
-        const TNode& top = tnodes[formula_top[f]];
-        const std::uint32_t how = formula_read[f];
-        const std::int64_t done = done_after(top, t);
+      for (std::size_t f = 0; f < tops.size(); ++f) {
+        const Reader& top = tops[f];
+        const std::int64_t done = base + top.done_at[t];  // never null here: no branch
         auto verdict = [&](std::int64_t s) {
           return FormulaVerdict{.formula = static_cast<std::uint32_t>(f),
-                                .truth = static_cast<Truth>(through(how, top.get(s))),
+                                .truth = static_cast<Truth>(top.at(s)),
                                 .step = s,
                                 .decided = decided};
         };
@@ -1418,7 +1433,7 @@ struct Monitor::Impl {
       }
       if (!slots.empty()) slot_verdicts(first, w, base + t + 1, decided);
     }
-    if constexpr (kInPlace) verdicts.resize(w);
+    verdict_count = w;
     // No tests: every step's record is complete (and empty) at that step.
     if (slots.empty() && !at_end) {
       assert(next_record == base);
@@ -1654,6 +1669,7 @@ void Monitor::step(std::span<const Sample> inputs) {
   Impl& m = *impl_;
   assert(!m.finished);
   m.verdicts.clear();
+  m.verdict_count = 0;
   m.recycle_records();
   m.run_steps(inputs.data(), inputs.size(), 1);
 }
@@ -1662,15 +1678,20 @@ void Monitor::step_block(std::span<const Sample> rows, std::size_t count) {
   Impl& m = *impl_;
   assert(!m.finished);
   assert(count == 0 || rows.size() % count == 0);
-  m.verdicts.clear();
+  m.verdict_count = 0;
   m.recycle_records();
-  if (count == 0) return;
+  if (count == 0) {
+    m.verdicts.clear();
+    return;
+  }
   m.run_steps(rows.data(), rows.size() / count, static_cast<std::int64_t>(count));
+  m.verdicts.resize(m.verdict_count);
 }
 
 void Monitor::finish() {
   Impl& m = *impl_;
   m.verdicts.clear();
+  m.verdict_count = 0;
   m.recycle_records();
   if (m.finished) return;
   m.finished = true;
