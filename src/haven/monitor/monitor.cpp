@@ -174,6 +174,33 @@ struct TNode {
   }
 };
 
+// What a lagging node's step kernel changes (its count, cursors and last positions) and reads,
+// copied out of the node for a block: a local the compiler keeps in registers, which it cannot
+// do with the node's fields (the kernels' ring stores and loads might alias them as far as it
+// knows).
+struct Hot {
+  Truth* buf = nullptr;
+  std::int64_t mask = 0, done = 0, lo = 0, hi = 0, r0 = 0, r1 = 0;
+  std::int64_t s0 = kNever, s1 = kNever, s2 = kNever, s3 = kNever, last_unknown = kNever;
+  static Hot of(const TNode& n) {
+    return {n.buf, n.mask, n.done, n.lo, n.hi, n.r0, n.r1, n.s0, n.s1, n.s2, n.s3, n.last_unknown};
+  }
+  void store(TNode& n) const {
+    n.done = done;
+    n.r0 = r0;
+    n.r1 = r1;
+    n.s0 = s0;
+    n.s1 = s1;
+    n.s2 = s2;
+    n.s3 = s3;
+    n.last_unknown = last_unknown;
+  }
+  void push(std::uint8_t v) {
+    buf[done & mask] = static_cast<Truth>(v);
+    ++done;
+  }
+};
+
 // Steps per block (Monitor::step_block splits longer runs; step() is a block of one). Every ring
 // holds kBlock more verdicts than its readers look back, because a child runs through the whole
 // block before its parents read it; 64 steps amortise the per-node, per-block work (dispatch,
@@ -1045,9 +1072,18 @@ struct Monitor::Impl {
           TNode& n = tnodes[i];
           const Reader a = reader(n.c0, n.read0);
           const Reader b = reader(n.c1, n.read1);  // unary: node 0, never read
-          for (std::int64_t t = 0; t < count; ++t) {
-            kernel(n, a, b, base + t, t);
-            if constexpr (!kSync) n.done_at[t] = static_cast<std::int32_t>(n.done - base);
+          if constexpr (kSync || kOne) {
+            for (std::int64_t t = 0; t < count; ++t) {
+              kernel(n, a, b, base + t, t);
+              if constexpr (!kSync) n.done_at[t] = static_cast<std::int32_t>(n.done - base);
+            }
+          } else {
+            Hot h = Hot::of(n);  // the state in registers over the block
+            for (std::int64_t t = 0; t < count; ++t) {
+              kernel(h, a, b, base + t, t);
+              n.done_at[t] = static_cast<std::int32_t>(h.done - base);
+            }
+            h.store(n);
           }
         }
       };
@@ -1077,7 +1113,7 @@ struct Monitor::Impl {
       using R = const Reader&;
       using I = std::int64_t;
       // G a step at a time: over any child, and over a synchronous one in a block of one.
-      auto always_step = [base](TNode& n, R a, R, I k, I t) {
+      auto always_step = [base](auto& n, R a, R, I k, I t) {
         advance_always<kAtEnd>(n, a, a.avail(base, t), k);
       };
       switch (run.op) {
@@ -1099,7 +1135,7 @@ struct Monitor::Impl {
           break;
         case TOp::and_op:
           lagging_words(
-              [base](TNode& n, R a, R b, I k, I t) {
+              [base](auto& n, R a, R b, I k, I t) {
                 advance_lagging<and_bytes, kNo, kUnknown>(n, a, a.avail(base, t), b,
                                                           b.avail(base, t), k);
               },
@@ -1107,7 +1143,7 @@ struct Monitor::Impl {
           break;
         case TOp::xor_op:
           lagging_words(
-              [base](TNode& n, R a, R b, I k, I t) {
+              [base](auto& n, R a, R b, I k, I t) {
                 advance_lagging<xor_bytes, kUnknown, kNo>(n, a, a.avail(base, t), b,
                                                           b.avail(base, t), k);
               },
@@ -1119,13 +1155,13 @@ struct Monitor::Impl {
                         [](TNode& n, R a, R, I b, I c) { always_sync_block(n, a, b, c); });
           break;
         case TOp::until:
-          lagging([base](TNode& n, R a, R b, I k, I t) {
+          lagging([base](auto& n, R a, R b, I k, I t) {
             advance_until<kAtEnd>(n, a, a.avail(base, t), b, b.avail(base, t), k);
           });
           break;
         case TOp::until_sync:
           lagging_words(
-              [](TNode& n, R a, R b, I k, I) {
+              [](auto& n, R a, R b, I k, I) {
                 if (kAtEnd) {
                   advance_until<true>(n, a, k + 1, b, k + 1, k);
                 } else {
@@ -1135,12 +1171,12 @@ struct Monitor::Impl {
               until_sync_block);
           break;
         case TOp::historically:
-          lagging([base](TNode& n, R a, R, I k, I t) {
+          lagging([base](auto& n, R a, R, I k, I t) {
             advance_historically(n, a, a.avail(base, t), k);
           });
           break;
         case TOp::since:
-          lagging([base](TNode& n, R a, R b, I k, I t) {
+          lagging([base](auto& n, R a, R b, I k, I t) {
             advance_since(n, a, a.avail(base, t), b, b.avail(base, t), k);
           });
           break;
@@ -1190,7 +1226,7 @@ struct Monitor::Impl {
   // that it never looks decisive.
   template <std::uint8_t (*Combine)(std::uint8_t, std::uint8_t), std::uint8_t kDecisive,
             std::uint8_t kMissing>
-  static void advance_lagging(TNode& n, const Reader& a, std::int64_t pa, const Reader& b,
+  static void advance_lagging(auto& n, const Reader& a, std::int64_t pa, const Reader& b,
                               std::int64_t pb, std::int64_t k) {
     while (n.done <= k) {
       const std::int64_t i = n.done;
@@ -1212,7 +1248,7 @@ struct Monitor::Impl {
   // pending step up to r - lo at once; otherwise step r - hi is decided when r completes its
   // window.
   template <bool kAtEnd>
-  static void advance_always(TNode& n, const Reader& c, std::int64_t pc, std::int64_t k) {
+  static void advance_always(auto& n, const Reader& c, std::int64_t pc, std::int64_t k) {
     for (std::int64_t r = n.r0; r < pc; ++r) {
       const std::uint8_t v = c.at(r);
       if (v == kNo) {
@@ -1236,7 +1272,7 @@ struct Monitor::Impl {
   // (s3). Each pointer only moves forward, so every operand value is scanned a bounded number
   // of times.
   template <bool kAtEnd>
-  static void advance_until(TNode& n, const Reader& p, std::int64_t P, const Reader& q,
+  static void advance_until(auto& n, const Reader& p, std::int64_t P, const Reader& q,
                             std::int64_t Q, std::int64_t k) {
     while (n.done <= k) {
       const std::int64_t i = n.done;
@@ -1277,7 +1313,7 @@ struct Monitor::Impl {
   // unknown value in reach, advance_until does the work (its cursors stay valid meanwhile:
   // each is a position from which scanning resumes, nothing before it being an event).
   // last_unknown: the last position where p or q was unknown.
-  static void advance_until_sync(TNode& n, const Reader& p, const Reader& q, std::int64_t k) {
+  static void advance_until_sync(auto& n, const Reader& p, const Reader& q, std::int64_t k) {
     const std::uint8_t pv = p.at(k), qv = q.at(k);
     n.last_unknown = (pv == kUnknown || qv == kUnknown) ? k : n.last_unknown;
     if (n.last_unknown >= n.done + n.lo) {
@@ -1321,7 +1357,7 @@ struct Monitor::Impl {
 
   // H[lo,hi] (O through negated reads) over a child that may lag. r0: next child position to
   // read (never beyond i - lo); s0: last position read that was false; s1: last unknown.
-  static void advance_historically(TNode& n, const Reader& c, std::int64_t pc, std::int64_t k) {
+  static void advance_historically(auto& n, const Reader& c, std::int64_t pc, std::int64_t k) {
     while (n.done <= k) {
       const std::int64_t i = n.done;
       const std::int64_t last = i - n.lo;
@@ -1349,7 +1385,7 @@ struct Monitor::Impl {
   // p S[lo,hi] q (T through negated reads) over children that may lag: some j in
   // [i-hi, i-lo] with q(j) and p on (j, i]. r0 reads p up to i, r1 reads q up to i - lo;
   // s0 last p false, s1 last p not true, s2 last q true, s3 last q not false.
-  static void advance_since(TNode& n, const Reader& p, std::int64_t P, const Reader& q,
+  static void advance_since(auto& n, const Reader& p, std::int64_t P, const Reader& q,
                             std::int64_t Q, std::int64_t k) {
     while (n.done <= k) {
       const std::int64_t i = n.done;
