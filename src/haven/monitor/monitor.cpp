@@ -1277,6 +1277,19 @@ struct Monitor::Impl {
     while (n.done <= k) {
       const std::int64_t i = n.done;
       const std::int64_t x = i + n.lo, hi = i + n.hi;
+      if (!kAtEnd) {
+        // Without q known at x, no rule below holds (s2, s3 and lim are all >= x); without p
+        // known at x (r0 = r1 = x), only a q-true at x decides (true) before q is known over the
+        // whole window. The step waits then, and the cursors with it (they only resume scans).
+        if (Q <= x) return;
+        if (P <= x) {
+          if (q.at(x) == kYes) {
+            n.push(kYes);
+            continue;
+          }
+          if (Q <= hi) return;
+        }
+      }
       n.r0 = std::max(n.r0, x);
       while (n.r0 < P && p.at(n.r0) != kNo) ++n.r0;
       n.r1 = std::max(n.r1, x);

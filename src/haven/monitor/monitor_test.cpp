@@ -649,6 +649,20 @@ TEST(MonitorSemantics, LaggingPastOperatorsMatchTheReferenceAWordAtATime) {
                                                      {64, 1, 40, 1, 1, 64, 2, 1, 100, 1});
 }
 
+// U / R over operands that may lag (advance_until, its early returns): p lagging behind q by up
+// to 64 steps (the pending step then decided by q alone: true at a q-true at its window's start,
+// false once q is known false over the whole window), q lagging, both, windows of 0 to 69 steps,
+// read as is and negated, on traces with unknown inputs.
+TEST(MonitorSemantics, LaggingUntilMatchesTheReferenceAWordAtATime) {
+  const char* formulas[] = {"F[0,30] p U[0,5] q",          "G[0,40] p U[2,10] q",
+                            "F[0,64] p U[0,0] q",          "F[0,6] !p R[0,3] !q",
+                            "p U[0,8] F[0,20] q",          "G[0,3] p R[1,70] F[0,2] q",
+                            "F[0,10] p U[0,65] G[0,30] q", "H[0,2] F[0,9] p U[0,12] q"};
+  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1226u, 6, 2, 336);
+  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1227u, 6, 2, 336,
+                                                     {64, 1, 40, 1, 1, 64, 2, 1, 100, 1});
+}
+
 TEST(MonitorSemantics, FutureVerdictsComeAsSoonAsDecided) {
   const Spec spec = parse_ok("INPUT p: bool;\nFTSPEC g: G[0,5] p; f: F[0,5] p;\n");
   std::vector<Row> trace(8, Row{{1, Status::ok}});
