@@ -1290,23 +1290,26 @@ struct Monitor::Impl {
           if (Q <= hi) return;
         }
       }
-      n.r0 = std::max(n.r0, x);
-      while (n.r0 < P && p.at(n.r0) != kNo) ++n.r0;
+      // Decided true: a known q-true with p known true before it (r1 and s2 only: the other
+      // two cursors wait, as they only resume scans). Decided false: q known false up to the
+      // first known p-false (or hi). Decided unknown: some term is at least unknown whatever the
+      // missing values are, and none can become true.
       n.r1 = std::max(n.r1, x);
       while (n.r1 < P && p.at(n.r1) == kYes) ++n.r1;
       n.s2 = std::max(n.s2, x);
       while (n.s2 < Q && q.at(n.s2) != kYes) ++n.s2;
+      if (n.s2 < Q && n.s2 <= hi && n.r1 >= n.s2) {
+        n.push(kYes);
+        continue;
+      }
+      n.r0 = std::max(n.r0, x);
+      while (n.r0 < P && p.at(n.r0) != kNo) ++n.r0;
       n.s3 = std::max(n.s3, x);
       while (n.s3 < Q && q.at(n.s3) == kNo) ++n.s3;
-      // Decided true: a known q-true with p known true before it. Decided false: q known false
-      // up to the first known p-false (or hi). Decided unknown: some term is at least unknown
-      // whatever the missing values are, and none can become true.
       std::uint8_t out;
       const std::int64_t lim = n.r0 < P ? std::min(hi, n.r0) : hi;
       const std::int64_t lim_true = n.r1 < P ? std::min(hi, n.r1) : hi;
-      if (n.s2 < Q && n.s2 <= hi && n.r1 >= n.s2) {
-        out = kYes;
-      } else if (lim < Q && n.s3 > lim) {
+      if (lim < Q && n.s3 > lim) {
         out = kNo;
       } else if ((n.s3 < Q && n.s3 <= hi && n.r0 >= n.s3 && n.s2 > lim_true) || kAtEnd) {
         out = kUnknown;
