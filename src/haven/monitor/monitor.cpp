@@ -7,6 +7,9 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <fmt/format.h>
 
@@ -308,12 +311,25 @@ Masks read_masks(const Reader& r, std::int64_t from, std::int64_t count) {
     src = copy;
   }
   Masks m;
+#if defined(__SSE2__)
+  // 16 bytes a compare: a byte's bit 0 is yes, bit 1 unknown, so the bytes 1 and 2 (verdicts
+  // are 0, 1 or 2) are the two masks, 16 bits a movemask.
+  const __m128i ones = _mm_set1_epi8(1), twos = _mm_set1_epi8(2);
+  for (int c = 0; c < 4; ++c) {
+    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + 16 * c));
+    m.yes |= std::uint64_t{static_cast<std::uint16_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(x, ones)))}
+             << (16 * c);
+    m.unk |= std::uint64_t{static_cast<std::uint16_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(x, twos)))}
+             << (16 * c);
+  }
+#else
   for (int c = 0; c < 8; ++c) {
     std::uint64_t x;
     std::memcpy(&x, src + 8 * c, 8);
     m.yes |= gather_bit0(x) << (8 * c);
     m.unk |= gather_bit0(x >> 1) << (8 * c);
   }
+#endif
   const std::uint64_t valid = low_bits(count);
   m.yes &= valid;
   m.unk &= valid;
