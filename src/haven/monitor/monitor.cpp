@@ -1171,11 +1171,9 @@ struct Monitor::Impl {
                         [](TNode& n, R a, R, I b, I c) { always_sync_block(n, a, b, c); });
           break;
         case TOp::until:
-          lagging_words(
-              [base](auto& n, R a, R b, I k, I t) {
-                advance_until<kAtEnd>(n, a, a.avail(base, t), b, b.avail(base, t), k);
-              },
-              until_block);
+          lagging([base](auto& n, R a, R b, I k, I t) {
+            advance_until<kAtEnd>(n, a, a.avail(base, t), b, b.avail(base, t), k);
+          });
           break;
         case TOp::until_sync:
           lagging_words(
@@ -1387,70 +1385,6 @@ struct Monitor::Impl {
       }
       n.done_at[t] = static_cast<std::int32_t>(n.done - base);
     }
-  }
-
-  // p U[lo,hi] q over operands that may lag, steps [base, base + count) at once (what
-  // advance_until does a step at a time). advance_until's rules, written with the cursors r0,
-  // r1, s2, s3 it finds for counts P, Q — each the first event at or after x = i + lo before the
-  // block's last counts (P', Q'), or that count: exact for every P <= P', Q <= Q' — hold from
-  // some P and some Q on (true: Q > s2 and P >= s2, or any P when s2 = x; false: Q > hi when q
-  // is false up to hi, or P, Q > r0 when q is false up to r0 < hi; unknown likewise), and P and
-  // Q only grow: the step that decides i is the first at which both thresholds of a rule are
-  // reached (a binary search in each operand's done_at), and not before i's own step or the step
-  // that decided i - 1. The rules are sound, so once one of them holds within the block no other
-  // will: true is tried first (r1 and s2 only), then false, then unknown. One pass per decided
-  // verdict, not per step; the cursors are left as advance_until leaves them.
-  static void until_block(TNode& n, const Reader& p, const Reader& q, std::int64_t base,
-                          std::int64_t count) {
-    Hot h = Hot::of(n);
-    const std::int64_t pe = p.avail(base, count - 1), qe = q.avail(base, count - 1);
-    // The first step in [from, to) by which the operand's count reaches a (else to): a short
-    // scan, as the step that decides i is mostly the one that decided i - 1 or the next.
-    auto first_from = [&](const Reader& r, std::int64_t a, std::int64_t from, std::int64_t to) {
-      while (from < to && r.avail(base, from) < a) ++from;
-      return from;
-    };
-    auto reach = [&](std::int64_t a, std::int64_t b, std::int64_t from, std::int64_t to) {
-      return first_from(q, b, first_from(p, a, from, to), to);  // both P >= a and Q >= b
-    };
-    std::int64_t t = 0;  // the steps before t have their done_at
-    while (true) {
-      const std::int64_t i = h.done;
-      const std::int64_t from = std::max(t, i - base);
-      const std::int64_t x = i + h.lo, hi = i + h.hi;
-      if (from >= count || qe <= x) break;  // every rule needs q known at x
-      h.r1 = std::max(h.r1, x);
-      while (h.r1 < pe && p.at(h.r1) == kYes) ++h.r1;
-      h.s2 = std::max(h.s2, x);
-      while (h.s2 < qe && q.at(h.s2) != kYes) ++h.s2;
-      std::int64_t at = count;
-      std::uint8_t out = kYes;
-      if (h.s2 < qe && h.s2 <= hi && (h.s2 == x || h.r1 >= h.s2)) {
-        at = reach(h.s2 == x ? kNever : h.s2, h.s2 + 1, from, count);
-      } else {
-        h.r0 = std::max(h.r0, x);
-        while (h.r0 < pe && p.at(h.r0) != kNo) ++h.r0;
-        h.s3 = std::max(h.s3, x);
-        while (h.s3 < qe && q.at(h.s3) == kNo) ++h.s3;
-        out = kNo;
-        if (h.s3 > hi) at = first_from(q, hi + 1, from, count);
-        if (h.r0 < pe && h.r0 < hi && h.s3 > h.r0) at = reach(h.r0 + 1, h.r0 + 1, from, at);
-        if (at >= count && h.s3 < qe && h.s3 <= hi && (h.s3 == x || h.r0 >= h.s3)) {
-          out = kUnknown;
-          const std::int64_t a = h.s3 == x ? kNever : h.s3;  // P >= a: r0 >= s3
-          if (h.s2 > hi) at = reach(a, hi + 1, from, count);
-          const std::int64_t lim_true = std::min(hi, h.r1);
-          if (h.r1 < pe && h.s2 > lim_true)
-            at = reach(std::max(a, h.r1 + 1), std::max(h.s3, lim_true) + 1, from, at);
-        }
-      }
-      const std::int64_t decided = std::max(from, at);
-      if (decided >= count) break;
-      for (; t < decided; ++t) n.done_at[t] = static_cast<std::int32_t>(i - base);
-      h.push(out);
-    }
-    for (; t < count; ++t) n.done_at[t] = static_cast<std::int32_t>(h.done - base);
-    h.store(n);
   }
 
   // H[lo,hi] (O through negated reads) over a child that may lag. r0: next child position to
