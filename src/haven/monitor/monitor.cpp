@@ -7,6 +7,9 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <fmt/format.h>
 
@@ -168,7 +171,33 @@ struct TNode {
   // step t.
   std::int32_t* done_at = nullptr;
 
-  std::uint8_t get(std::int64_t j) const { return static_cast<std::uint8_t>(buf[j & mask]); }
+  void push(std::uint8_t v) {
+    buf[done & mask] = static_cast<Truth>(v);
+    ++done;
+  }
+};
+
+// What a lagging node's step kernel changes (its count, cursors and last positions) and reads,
+// copied out of the node for a block: a local the compiler keeps in registers, which it cannot
+// do with the node's fields (the kernels' ring stores and loads might alias them as far as it
+// knows).
+struct Hot {
+  Truth* buf = nullptr;
+  std::int64_t mask = 0, done = 0, lo = 0, hi = 0, r0 = 0, r1 = 0;
+  std::int64_t s0 = kNever, s1 = kNever, s2 = kNever, s3 = kNever, last_unknown = kNever;
+  static Hot of(const TNode& n) {
+    return {n.buf, n.mask, n.done, n.lo, n.hi, n.r0, n.r1, n.s0, n.s1, n.s2, n.s3, n.last_unknown};
+  }
+  void store(TNode& n) const {
+    n.done = done;
+    n.r0 = r0;
+    n.r1 = r1;
+    n.s0 = s0;
+    n.s1 = s1;
+    n.s2 = s2;
+    n.s3 = s3;
+    n.last_unknown = last_unknown;
+  }
   void push(std::uint8_t v) {
     buf[done & mask] = static_cast<Truth>(v);
     ++done;
@@ -180,6 +209,12 @@ struct TNode {
 // block before its parents read it; 64 steps amortise the per-node, per-block work (dispatch,
 // loading the node's state) to a fraction of a cycle a step.
 constexpr std::int64_t kBlock = 64;
+// What a synchronous node's done_at would hold: t + 1 verdicts after the block's step t.
+constexpr std::array<std::int32_t, kBlock> kCountAfter = [] {
+  std::array<std::int32_t, kBlock> a{};
+  for (std::int32_t t = 0; t < kBlock; ++t) a[static_cast<std::size_t>(t)] = t + 1;
+  return a;
+}();
 
 // How a kernel reads one child during a block.
 struct Reader {
@@ -276,12 +311,25 @@ Masks read_masks(const Reader& r, std::int64_t from, std::int64_t count) {
     src = copy;
   }
   Masks m;
+#if defined(__SSE2__)
+  // 16 bytes a compare: a byte's bit 0 is yes, bit 1 unknown, so the bytes 1 and 2 (verdicts
+  // are 0, 1 or 2) are the two masks, 16 bits a movemask.
+  const __m128i ones = _mm_set1_epi8(1), twos = _mm_set1_epi8(2);
+  for (int c = 0; c < 4; ++c) {
+    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + 16 * c));
+    m.yes |= std::uint64_t{static_cast<std::uint16_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(x, ones)))}
+             << (16 * c);
+    m.unk |= std::uint64_t{static_cast<std::uint16_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(x, twos)))}
+             << (16 * c);
+  }
+#else
   for (int c = 0; c < 8; ++c) {
     std::uint64_t x;
     std::memcpy(&x, src + 8 * c, 8);
     m.yes |= gather_bit0(x) << (8 * c);
     m.unk |= gather_bit0(x >> 1) << (8 * c);
   }
+#endif
   const std::uint64_t valid = low_bits(count);
   m.yes &= valid;
   m.unk &= valid;
@@ -550,6 +598,9 @@ struct Monitor::Impl {
 
   std::vector<std::uint32_t> formula_top;
   std::vector<std::uint32_t> formula_read;  // how the top node is read: as is or negated
+  // How the reporting reads each formula's top node, side by side (set by size_buffers); a
+  // synchronous top's done_at is kCountAfter, so that every top has one.
+  std::vector<Reader> tops;
   std::vector<std::int64_t> formula_reported;
   std::vector<std::uint32_t> watch_vnode, action_vnode;
 
@@ -574,6 +625,10 @@ struct Monitor::Impl {
   std::int64_t k = 0;  // steps taken
   bool finished = false;
   std::vector<FormulaVerdict> verdicts;
+  // The verdicts of the current step_block() call so far: verdicts[0, verdict_count). Until the
+  // call returns, `verdicts` keeps the entries beyond (the previous call's, or the spare entry),
+  // so that sizing it for a block constructs only what the previous call had not.
+  std::size_t verdict_count = 0;
   std::vector<TestRecord> records;
   std::vector<std::vector<TestResult>> spare_results;  // storage of records already handed out
 
@@ -858,6 +913,11 @@ struct Monitor::Impl {
         next += static_cast<std::size_t>(kBlock);
       }
     }
+    tops.clear();
+    for (std::size_t f = 0; f < formula_top.size(); ++f) {
+      tops.push_back(reader(formula_top[f], formula_read[f]));
+      if (tops.back().done_at == nullptr) tops.back().done_at = kCountAfter.data();
+    }
   }
 
   // ---- stage 1: the value layer, one value node after the other over the whole block, as the
@@ -1028,9 +1088,18 @@ struct Monitor::Impl {
           TNode& n = tnodes[i];
           const Reader a = reader(n.c0, n.read0);
           const Reader b = reader(n.c1, n.read1);  // unary: node 0, never read
-          for (std::int64_t t = 0; t < count; ++t) {
-            kernel(n, a, b, base + t, t);
-            if constexpr (!kSync) n.done_at[t] = static_cast<std::int32_t>(n.done - base);
+          if constexpr (kSync || kOne) {
+            for (std::int64_t t = 0; t < count; ++t) {
+              kernel(n, a, b, base + t, t);
+              if constexpr (!kSync) n.done_at[t] = static_cast<std::int32_t>(n.done - base);
+            }
+          } else {
+            Hot h = Hot::of(n);  // the state in registers over the block
+            for (std::int64_t t = 0; t < count; ++t) {
+              kernel(h, a, b, base + t, t);
+              n.done_at[t] = static_cast<std::int32_t>(h.done - base);
+            }
+            h.store(n);
           }
         }
       };
@@ -1060,7 +1129,7 @@ struct Monitor::Impl {
       using R = const Reader&;
       using I = std::int64_t;
       // G a step at a time: over any child, and over a synchronous one in a block of one.
-      auto always_step = [base](TNode& n, R a, R, I k, I t) {
+      auto always_step = [base](auto& n, R a, R, I k, I t) {
         advance_always<kAtEnd>(n, a, a.avail(base, t), k);
       };
       switch (run.op) {
@@ -1082,7 +1151,7 @@ struct Monitor::Impl {
           break;
         case TOp::and_op:
           lagging_words(
-              [base](TNode& n, R a, R b, I k, I t) {
+              [base](auto& n, R a, R b, I k, I t) {
                 advance_lagging<and_bytes, kNo, kUnknown>(n, a, a.avail(base, t), b,
                                                           b.avail(base, t), k);
               },
@@ -1090,7 +1159,7 @@ struct Monitor::Impl {
           break;
         case TOp::xor_op:
           lagging_words(
-              [base](TNode& n, R a, R b, I k, I t) {
+              [base](auto& n, R a, R b, I k, I t) {
                 advance_lagging<xor_bytes, kUnknown, kNo>(n, a, a.avail(base, t), b,
                                                           b.avail(base, t), k);
               },
@@ -1102,13 +1171,13 @@ struct Monitor::Impl {
                         [](TNode& n, R a, R, I b, I c) { always_sync_block(n, a, b, c); });
           break;
         case TOp::until:
-          lagging([base](TNode& n, R a, R b, I k, I t) {
+          lagging([base](auto& n, R a, R b, I k, I t) {
             advance_until<kAtEnd>(n, a, a.avail(base, t), b, b.avail(base, t), k);
           });
           break;
         case TOp::until_sync:
           lagging_words(
-              [](TNode& n, R a, R b, I k, I) {
+              [](auto& n, R a, R b, I k, I) {
                 if (kAtEnd) {
                   advance_until<true>(n, a, k + 1, b, k + 1, k);
                 } else {
@@ -1118,12 +1187,12 @@ struct Monitor::Impl {
               until_sync_block);
           break;
         case TOp::historically:
-          lagging([base](TNode& n, R a, R, I k, I t) {
+          lagging([base](auto& n, R a, R, I k, I t) {
             advance_historically(n, a, a.avail(base, t), k);
           });
           break;
         case TOp::since:
-          lagging([base](TNode& n, R a, R b, I k, I t) {
+          lagging([base](auto& n, R a, R b, I k, I t) {
             advance_since(n, a, a.avail(base, t), b, b.avail(base, t), k);
           });
           break;
@@ -1173,7 +1242,7 @@ struct Monitor::Impl {
   // that it never looks decisive.
   template <std::uint8_t (*Combine)(std::uint8_t, std::uint8_t), std::uint8_t kDecisive,
             std::uint8_t kMissing>
-  static void advance_lagging(TNode& n, const Reader& a, std::int64_t pa, const Reader& b,
+  static void advance_lagging(auto& n, const Reader& a, std::int64_t pa, const Reader& b,
                               std::int64_t pb, std::int64_t k) {
     while (n.done <= k) {
       const std::int64_t i = n.done;
@@ -1195,7 +1264,7 @@ struct Monitor::Impl {
   // pending step up to r - lo at once; otherwise step r - hi is decided when r completes its
   // window.
   template <bool kAtEnd>
-  static void advance_always(TNode& n, const Reader& c, std::int64_t pc, std::int64_t k) {
+  static void advance_always(auto& n, const Reader& c, std::int64_t pc, std::int64_t k) {
     for (std::int64_t r = n.r0; r < pc; ++r) {
       const std::uint8_t v = c.at(r);
       if (v == kNo) {
@@ -1219,28 +1288,44 @@ struct Monitor::Impl {
   // (s3). Each pointer only moves forward, so every operand value is scanned a bounded number
   // of times.
   template <bool kAtEnd>
-  static void advance_until(TNode& n, const Reader& p, std::int64_t P, const Reader& q,
+  static void advance_until(auto& n, const Reader& p, std::int64_t P, const Reader& q,
                             std::int64_t Q, std::int64_t k) {
     while (n.done <= k) {
       const std::int64_t i = n.done;
       const std::int64_t x = i + n.lo, hi = i + n.hi;
-      n.r0 = std::max(n.r0, x);
-      while (n.r0 < P && p.at(n.r0) != kNo) ++n.r0;
+      if (!kAtEnd) {
+        // Without q known at x, no rule below holds (s2, s3 and lim are all >= x); without p
+        // known at x (r0 = r1 = x), only a q-true at x decides (true) before q is known over the
+        // whole window. The step waits then, and the cursors with it (they only resume scans).
+        if (Q <= x) return;
+        if (P <= x) {
+          if (q.at(x) == kYes) {
+            n.push(kYes);
+            continue;
+          }
+          if (Q <= hi) return;
+        }
+      }
+      // Decided true: a known q-true with p known true before it (r1 and s2 only: the other
+      // two cursors wait, as they only resume scans). Decided false: q known false up to the
+      // first known p-false (or hi). Decided unknown: some term is at least unknown whatever the
+      // missing values are, and none can become true.
       n.r1 = std::max(n.r1, x);
       while (n.r1 < P && p.at(n.r1) == kYes) ++n.r1;
       n.s2 = std::max(n.s2, x);
       while (n.s2 < Q && q.at(n.s2) != kYes) ++n.s2;
+      if (n.s2 < Q && n.s2 <= hi && n.r1 >= n.s2) {
+        n.push(kYes);
+        continue;
+      }
+      n.r0 = std::max(n.r0, x);
+      while (n.r0 < P && p.at(n.r0) != kNo) ++n.r0;
       n.s3 = std::max(n.s3, x);
       while (n.s3 < Q && q.at(n.s3) == kNo) ++n.s3;
-      // Decided true: a known q-true with p known true before it. Decided false: q known false
-      // up to the first known p-false (or hi). Decided unknown: some term is at least unknown
-      // whatever the missing values are, and none can become true.
       std::uint8_t out;
       const std::int64_t lim = n.r0 < P ? std::min(hi, n.r0) : hi;
       const std::int64_t lim_true = n.r1 < P ? std::min(hi, n.r1) : hi;
-      if (n.s2 < Q && n.s2 <= hi && n.r1 >= n.s2) {
-        out = kYes;
-      } else if (lim < Q && n.s3 > lim) {
+      if (lim < Q && n.s3 > lim) {
         out = kNo;
       } else if ((n.s3 < Q && n.s3 <= hi && n.r0 >= n.s3 && n.s2 > lim_true) || kAtEnd) {
         out = kUnknown;
@@ -1260,7 +1345,7 @@ struct Monitor::Impl {
   // unknown value in reach, advance_until does the work (its cursors stay valid meanwhile:
   // each is a position from which scanning resumes, nothing before it being an event).
   // last_unknown: the last position where p or q was unknown.
-  static void advance_until_sync(TNode& n, const Reader& p, const Reader& q, std::int64_t k) {
+  static void advance_until_sync(auto& n, const Reader& p, const Reader& q, std::int64_t k) {
     const std::uint8_t pv = p.at(k), qv = q.at(k);
     n.last_unknown = (pv == kUnknown || qv == kUnknown) ? k : n.last_unknown;
     if (n.last_unknown >= n.done + n.lo) {
@@ -1304,7 +1389,7 @@ struct Monitor::Impl {
 
   // H[lo,hi] (O through negated reads) over a child that may lag. r0: next child position to
   // read (never beyond i - lo); s0: last position read that was false; s1: last unknown.
-  static void advance_historically(TNode& n, const Reader& c, std::int64_t pc, std::int64_t k) {
+  static void advance_historically(auto& n, const Reader& c, std::int64_t pc, std::int64_t k) {
     while (n.done <= k) {
       const std::int64_t i = n.done;
       const std::int64_t last = i - n.lo;
@@ -1332,7 +1417,7 @@ struct Monitor::Impl {
   // p S[lo,hi] q (T through negated reads) over children that may lag: some j in
   // [i-hi, i-lo] with q(j) and p on (j, i]. r0 reads p up to i, r1 reads q up to i - lo;
   // s0 last p false, s1 last p not true, s2 last q true, s3 last q not false.
-  static void advance_since(TNode& n, const Reader& p, std::int64_t P, const Reader& q,
+  static void advance_since(auto& n, const Reader& p, std::int64_t P, const Reader& q,
                             std::int64_t Q, std::int64_t k) {
     while (n.done <= k) {
       const std::int64_t i = n.done;
@@ -1377,31 +1462,29 @@ struct Monitor::Impl {
   // count being known before (each formula's count after the block's last step), and each
   // formula's first verdict of a step is written whether or not there is one and kept only if
   // there is (most formula-steps decide zero or one verdict: no branch on that), into one spare
-  // entry at the end. A block of one step appends them (sizing the vector twice a step costs
-  // more than it saves there).
+  // entry at the end; the vector only grows here (verdict_count), so that the entries the
+  // previous call left are overwritten, not constructed again. A block of one step appends them
+  // (sizing the vector twice a step costs more than it saves there).
   template <bool kInPlace>
   void report_block(std::int64_t base, std::int64_t count, bool at_end) {
-    auto done_after = [&](const TNode& top, std::int64_t t) {
-      return base + (top.done_at != nullptr ? top.done_at[t] : t + 1);
-    };
-    std::size_t w = verdicts.size();
+    std::size_t w = verdict_count;
     if constexpr (kInPlace) {
       std::size_t total = 0;
-      for (std::size_t f = 0; f < formula_top.size(); ++f)
-        total += static_cast<std::size_t>(done_after(tnodes[formula_top[f]], count - 1) -
-                                          formula_reported[f]);
-      verdicts.resize(w + total + 1);
+      for (std::size_t f = 0; f < tops.size(); ++f)
+        total += static_cast<std::size_t>(base + tops[f].done_at[count - 1] - formula_reported[f]);
+      verdicts.resize(std::max(verdicts.size(), w + total + 1));
+    } else {
+      verdicts.resize(w);
     }
     for (std::int64_t t = 0; t < count; ++t) {
       const std::int64_t decided = base + t + (at_end ? 1 : 0);
       const std::size_t first = w;
-      for (std::size_t f = 0; f < formula_top.size(); ++f) {
-        const TNode& top = tnodes[formula_top[f]];
-        const std::uint32_t how = formula_read[f];
-        const std::int64_t done = done_after(top, t);
+      for (std::size_t f = 0; f < tops.size(); ++f) {
+        const Reader& top = tops[f];
+        const std::int64_t done = base + top.done_at[t];  // never null here: no branch
         auto verdict = [&](std::int64_t s) {
           return FormulaVerdict{.formula = static_cast<std::uint32_t>(f),
-                                .truth = static_cast<Truth>(through(how, top.get(s))),
+                                .truth = static_cast<Truth>(top.at(s)),
                                 .step = s,
                                 .decided = decided};
         };
@@ -1418,7 +1501,7 @@ struct Monitor::Impl {
       }
       if (!slots.empty()) slot_verdicts(first, w, base + t + 1, decided);
     }
-    if constexpr (kInPlace) verdicts.resize(w);
+    verdict_count = w;
     // No tests: every step's record is complete (and empty) at that step.
     if (slots.empty() && !at_end) {
       assert(next_record == base);
@@ -1654,6 +1737,7 @@ void Monitor::step(std::span<const Sample> inputs) {
   Impl& m = *impl_;
   assert(!m.finished);
   m.verdicts.clear();
+  m.verdict_count = 0;
   m.recycle_records();
   m.run_steps(inputs.data(), inputs.size(), 1);
 }
@@ -1662,15 +1746,20 @@ void Monitor::step_block(std::span<const Sample> rows, std::size_t count) {
   Impl& m = *impl_;
   assert(!m.finished);
   assert(count == 0 || rows.size() % count == 0);
-  m.verdicts.clear();
+  m.verdict_count = 0;
   m.recycle_records();
-  if (count == 0) return;
+  if (count == 0) {
+    m.verdicts.clear();
+    return;
+  }
   m.run_steps(rows.data(), rows.size() / count, static_cast<std::int64_t>(count));
+  m.verdicts.resize(m.verdict_count);
 }
 
 void Monitor::finish() {
   Impl& m = *impl_;
   m.verdicts.clear();
+  m.verdict_count = 0;
   m.recycle_records();
   if (m.finished) return;
   m.finished = true;
