@@ -266,7 +266,7 @@ struct Router::Impl {
     std::vector<Hit> hits;
     std::uint32_t goal = 0;  // a query's memo: its goal's key (goal_key_for)
     // A query's memo: the distance of every vertex to its goal (the A* heuristic), kept by the
-    // router for a shared goal key (heuristic_for); null: computed in each run.
+    // router for a shared goal key (goal_distances_for); null: computed in each run.
     const std::vector<double>* goal_distances = nullptr;
   };
   // Facts about vertex-to-vertex segments hold for every query: kept across queries (the planner
@@ -308,7 +308,7 @@ struct Router::Impl {
   mutable std::unordered_map<std::uint32_t, std::vector<double>> goal_distances;
   mutable std::size_t goal_distances_size = 0;
   const std::vector<double>* goal_distances_for(std::uint32_t goal_key, const Point& goal) const {
-    if (!shared_key(goal_key) || goal_key == query_goal_key()) return nullptr;
+    if (!shared_key(goal_key)) return nullptr;  // the start, or a goal not kept
     const std::lock_guard lock(shared_memo_mutex);
     if (auto it = goal_distances.find(goal_key); it != goal_distances.end()) return &it->second;
     if (goal_distances_size + vertices.size() > kGoalDistancesMax) return nullptr;
