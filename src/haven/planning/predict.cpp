@@ -11,10 +11,6 @@ namespace {
 
 constexpr double kTerrainClearanceM = 0.5;  // below this the leg touches the ground
 
-bool finite(const Position& p) {
-  return std::isfinite(p.east_m) && std::isfinite(p.north_m) && std::isfinite(p.alt_amsl_m);
-}
-
 Rejection reject(std::string check, std::string detail, const Position& where, double t_s) {
   return Rejection{std::move(check), std::move(detail), where, t_s};
 }

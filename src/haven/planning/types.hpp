@@ -3,6 +3,7 @@
 // world's local frame: east/north metres from the world origin, altitude metres AMSL. The
 // adapters (world_adapter.hpp) convert from WGS84 with the world's geodesy; nothing here knows
 // about latitude and longitude.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -19,6 +20,10 @@ struct Position {
   double alt_amsl_m = 0;
   friend bool operator==(const Position&, const Position&) = default;
 };
+// All three coordinates are numbers.
+inline bool finite(const Position& p) {
+  return std::isfinite(p.east_m) && std::isfinite(p.north_m) && std::isfinite(p.alt_amsl_m);
+}
 
 struct Waypoint {
   std::string id;

@@ -59,10 +59,7 @@ TerrainProfile WorldAirspace::terrain_along(const Leg& leg) const {
   const double len = std::hypot(leg.to.east_m - leg.from.east_m, leg.to.north_m - leg.from.north_m);
   const int n = std::clamp(static_cast<int>(len / options_.terrain_step_m), 1, 1000);
   p.max_agl_m = -std::numeric_limits<double>::infinity();
-  const bool finite_leg = std::isfinite(leg.from.east_m) && std::isfinite(leg.from.north_m) &&
-                          std::isfinite(leg.from.alt_amsl_m) && std::isfinite(leg.to.east_m) &&
-                          std::isfinite(leg.to.north_m) && std::isfinite(leg.to.alt_amsl_m);
-  if (world_.terrain().flat() && finite_leg) {
+  if (world_.terrain().flat() && finite(leg.from) && finite(leg.to)) {
     // Over flat terrain the samples' heights above it rise or fall monotonically along the leg
     // (a + (b - a) s is monotone in s in floating point too): the highest is the last sample
     // when the leg climbs, else the first — reported, as the scan below would, at the first
@@ -335,8 +332,7 @@ SegmentEnergy PrognosticsEnergy::fly(const Battery& start, double horizontal_m, 
   }
   std::span<const prognostics::Segment> span(segs, n);
   const auto nom = predictor_.predict(span, std::clamp(start.soc_nominal, 0.0, 1.0), nominal_);
-  const auto pes =
-      predictor_.predict(span, std::clamp(start.soc_pessimistic, 0.0, 1.0), pessimistic_, corner_);
+  const auto pes = pessimistic_run(span, start);
   e.end.soc_nominal = nom.end_soc_fraction;
   e.end.soc_pessimistic = pes.end_soc_fraction;
   e.min_soc_pessimistic = std::min(start.soc_pessimistic, pes.end_soc_fraction);
@@ -357,10 +353,13 @@ double PrognosticsEnergy::hover_soc_pessimistic(const Battery& start, double hov
   if (!(hover_s > 0)) return start.soc_pessimistic;  // fly's answer without a segment
   // The pessimistic run of `fly` alone: the same segment, the same start.
   const prognostics::Segment hover{.duration_s = hover_s};
-  return predictor_
-      .predict(std::span(&hover, 1), std::clamp(start.soc_pessimistic, 0.0, 1.0), pessimistic_,
-               corner_)
-      .end_soc_fraction;
+  return pessimistic_run(std::span(&hover, 1), start).end_soc_fraction;
+}
+
+prognostics::Prediction PrognosticsEnergy::pessimistic_run(
+    std::span<const prognostics::Segment> segments, const Battery& start) const {
+  return predictor_.predict(segments, std::clamp(start.soc_pessimistic, 0.0, 1.0), pessimistic_,
+                            corner_);
 }
 
 double PrognosticsEnergy::min_soc_for_distance(double distance_m, double max_speed_mps) const {

@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -75,6 +76,9 @@ class PrognosticsEnergy final : public EnergyModel {
   double hover_soc_pessimistic(const Battery& start, double hover_s) const override;
 
  private:
+  // The pessimistic corner's prediction from `start` (fly's and the hover allowance's).
+  prognostics::Prediction pessimistic_run(std::span<const prognostics::Segment> segments,
+                                          const Battery& start) const;
   prognostics::Predictor predictor_;
   prognostics::Limits nominal_;
   prognostics::Limits pessimistic_;

@@ -21,10 +21,6 @@ using planning::StepKind;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-bool finite(const Position& p) {
-  return std::isfinite(p.east_m) && std::isfinite(p.north_m) && std::isfinite(p.alt_amsl_m);
-}
-
 // What the validator believes the aircraft can do: its own reading of the model (not the
 // planner's capabilities code). Faults assumed present: BAD, SUSPECT, and every group member.
 struct Belief {
