@@ -306,15 +306,14 @@ struct Router::Impl {
   // Guarded by shared_memo_mutex; entries are never erased, so a pointer to one stays valid.
   static constexpr std::size_t kGoalDistancesMax = std::size_t{1} << 20;  // doubles, 8 MiB
   mutable std::unordered_map<std::uint32_t, std::vector<double>> goal_distances;
-  mutable std::size_t goal_distances_size = 0;
   const std::vector<double>* goal_distances_for(std::uint32_t goal_key, const Point& goal) const {
     if (!shared_key(goal_key)) return nullptr;  // the start, or a goal not kept
     const std::lock_guard lock(shared_memo_mutex);
     if (auto it = goal_distances.find(goal_key); it != goal_distances.end()) return &it->second;
-    if (goal_distances_size + vertices.size() > kGoalDistancesMax) return nullptr;
+    // Every entry holds one distance per vertex.
+    if ((goal_distances.size() + 1) * vertices.size() > kGoalDistancesMax) return nullptr;
     std::vector<double> d(vertices.size());
     for (std::size_t v = 0; v < vertices.size(); ++v) d[v] = distance(vertices[v].p, goal);
-    goal_distances_size += d.size();
     return &goal_distances.emplace(goal_key, std::move(d)).first->second;
   }
 
