@@ -5,7 +5,8 @@
 //     (model.fml.yaml, the world files + mission.plan, states/*.json, health/*.json, the
 //     validator as checker), without a search trace; 1,000 decisions per mode with median,
 //     p90, p99 and max as counters; S1000Traced/...: the same with the trace the on-board app
-//     keeps for its report;
+//     keeps for its report; S1000/machine_noise: a fixed computation of a best-mode decision's
+//     length timed the same way, for the tail the machine itself adds at the time of the run;
 //   CaseStudy/{first,best}: the same decision on the miniature world of the tests;
 //   Scaling/W/S/V/lidar_bad: waypoints, landing sites, reserved volumes (one dimension at a time
 //     and the 1,000 × 300 × 10,000 corner), a healthy aircraft (follow the whole plan) and a
@@ -225,6 +226,30 @@ void decision(benchmark::State& st, const std::string& situation, planning::Sear
 }
 // Each configuration runs once: its 1,000 decisions are the repetitions.
 void once(benchmark::internal::Benchmark* b) { b->Iterations(1)->Unit(benchmark::kMillisecond); }
+
+// The machine's own tail, measured beside the decisions: a fixed chain of 30,000 dependent
+// multiply-adds (about 50 µs in this VM's fast state, the length of a best-mode decision) that
+// touches no memory, timed 1,000 times exactly as a decision is. Its median tells the speed
+// state, and its p90 / p99 above the median what interrupts and vCPU stops add to any
+// computation of that length at that time: what a decision's p99 cannot be below.
+void MachineNoise(benchmark::State& st) {
+  std::vector<double> wall_us, cpu_us;
+  double x = 1.0;
+  for (auto _ : st) {
+    for (int i = 0; i < 1000; ++i) {
+      const double c0 = thread_cpu_us();
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int k = 0; k < 30000; ++k) x = x * 1.0000001 + 1e-9;
+      benchmark::DoNotOptimize(x);
+      wall_us.push_back(
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+      cpu_us.push_back(thread_cpu_us() - c0);
+    }
+  }
+  percentiles(st, wall_us, "");
+  percentiles(st, cpu_us, "cpu_");
+}
+BENCHMARK(MachineNoise)->Name("S1000/machine_noise")->Apply(once);
 void S1000(benchmark::State& st, const std::string& situation, planning::SearchMode mode) {
   decision(st, situation, mode, false);
 }
