@@ -5,8 +5,8 @@
 //     (model.fml.yaml, the world files + mission.plan, states/*.json, health/*.json, the
 //     validator as checker), without a search trace; 1,000 decisions per mode with median,
 //     p90, p99 and max as counters; S1000Traced/...: the same with the trace the on-board app
-//     keeps for its report; S1000/machine_noise: a fixed computation of a best-mode decision's
-//     length timed the same way, for the tail the machine itself adds at the time of the run;
+//     keeps for its report; beside each decision a fixed computation of the decision's length
+//     is timed the same way (the noise_* counters): the tail the machine itself adds then;
 //   CaseStudy/{first,best}: the same decision on the miniature world of the tests;
 //   Scaling/W/S/V/lidar_bad: waypoints, landing sites, reserved volumes (one dimension at a time
 //     and the 1,000 × 300 × 10,000 corner), a healthy aircraft (follow the whole plan) and a
@@ -19,6 +19,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
+#include <limits>
 #include <new>
 #include <random>
 #include <vector>
@@ -181,6 +182,34 @@ void percentiles(benchmark::State& st, std::vector<double> us, const std::string
   st.counters[prefix + "max_us"] = us.back();
 }
 
+// The machine's own tail, measured in the same moments as the decisions: a chain of dependent
+// multiply-adds that touches no memory, as long as a decision (`iterations`, calibrated on the
+// first one), timed right after each decision exactly as the decision is. Its p90 / p99 above
+// its median are what interrupts and vCPU stops added to any computation of that length in
+// those moments: the VM's speed state and stops change within seconds, so a probe run before or
+// after the decisions would see other moments.
+struct NoiseProbe {
+  long iterations = 0;
+  double x = 1.0;
+  void run() {
+    for (long k = 0; k < iterations; ++k) x = x * 1.0000001 + 1e-9;
+    benchmark::DoNotOptimize(x);
+  }
+  // As many iterations as take `target_us` of this thread's CPU time now (the least of five
+  // timings, so that a stop during one does not shorten the probe).
+  void calibrate(double target_us) {
+    constexpr long kTrial = 20000;
+    double least_us = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 5; ++i) {
+      iterations = kTrial;
+      const double c0 = thread_cpu_us();
+      run();
+      least_us = std::min(least_us, thread_cpu_us() - c0);
+    }
+    iterations = least_us > 0 ? static_cast<long>(target_us / least_us * kTrial) : 0;
+  }
+};
+
 // One decision as Onboard::decision_step makes it (onboard.cpp): the validator is the checker,
 // every emitted plan is validated. Without a trace (`trace_cap = 0`: the decision a flight
 // computer that logs no search tree runs, and the figure of the goal), or, `traced`, with the
@@ -200,13 +229,25 @@ void decision(benchmark::State& st, const std::string& situation, planning::Sear
     return planning::decide({p->model, p->mission, p->state, p->health, air, energy, p->limits}, o);
   };
   const auto first = decide_once();  // warms the routers' cache, as on board after cycle 1
+  NoiseProbe probe;
+  {
+    std::vector<double> warm_us;  // a warm decision's length (the median of 21), for the probe
+    for (int i = 0; i < 21; ++i) {
+      const double c0 = thread_cpu_us();
+      benchmark::DoNotOptimize(decide_once());
+      warm_us.push_back(thread_cpu_us() - c0);
+    }
+    std::nth_element(warm_us.begin(), warm_us.begin() + 10, warm_us.end());
+    probe.calibrate(warm_us[10]);
+  }
   // Wall time per decision (what the loop waits for) and this thread's CPU time (what the
   // decision costs, without the time the shared machine gave to other processes).
-  std::vector<double> wall_us, cpu_us;
+  std::vector<double> wall_us, cpu_us, noise_us;
   std::size_t expanded = 0;
   for (auto _ : st) {
     wall_us.clear();
     cpu_us.clear();
+    noise_us.clear();
     for (int i = 0; i < 1000; ++i) {
       const double c0 = thread_cpu_us();
       const auto t0 = std::chrono::steady_clock::now();
@@ -216,10 +257,14 @@ void decision(benchmark::State& st, const std::string& situation, planning::Sear
       cpu_us.push_back(thread_cpu_us() - c0);
       expanded = d.trace.expanded;
       benchmark::DoNotOptimize(d);
+      const double n0 = thread_cpu_us();
+      probe.run();
+      noise_us.push_back(thread_cpu_us() - n0);
     }
   }
   percentiles(st, wall_us, "");
   percentiles(st, cpu_us, "cpu_");
+  percentiles(st, noise_us, "noise_");
   st.counters["expanded"] = static_cast<double>(expanded);
   st.counters["validated"] = first.plan.validated ? 1 : 0;
   st.SetLabel(summary(first));
@@ -227,29 +272,6 @@ void decision(benchmark::State& st, const std::string& situation, planning::Sear
 // Each configuration runs once: its 1,000 decisions are the repetitions.
 void once(benchmark::internal::Benchmark* b) { b->Iterations(1)->Unit(benchmark::kMillisecond); }
 
-// The machine's own tail, measured beside the decisions: a fixed chain of 30,000 dependent
-// multiply-adds (about 50 µs in this VM's fast state, the length of a best-mode decision) that
-// touches no memory, timed 1,000 times exactly as a decision is. Its median tells the speed
-// state, and its p90 / p99 above the median what interrupts and vCPU stops add to any
-// computation of that length at that time: what a decision's p99 cannot be below.
-void MachineNoise(benchmark::State& st) {
-  std::vector<double> wall_us, cpu_us;
-  double x = 1.0;
-  for (auto _ : st) {
-    for (int i = 0; i < 1000; ++i) {
-      const double c0 = thread_cpu_us();
-      const auto t0 = std::chrono::steady_clock::now();
-      for (int k = 0; k < 30000; ++k) x = x * 1.0000001 + 1e-9;
-      benchmark::DoNotOptimize(x);
-      wall_us.push_back(
-          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-      cpu_us.push_back(thread_cpu_us() - c0);
-    }
-  }
-  percentiles(st, wall_us, "");
-  percentiles(st, cpu_us, "cpu_");
-}
-BENCHMARK(MachineNoise)->Name("S1000/machine_noise")->Apply(once);
 void S1000(benchmark::State& st, const std::string& situation, planning::SearchMode mode) {
   decision(st, situation, mode, false);
 }
