@@ -265,6 +265,8 @@ void decision(benchmark::State& st, const std::string& situation, planning::Sear
   percentiles(st, wall_us, "");
   percentiles(st, cpu_us, "cpu_");
   percentiles(st, noise_us, "noise_");
+  // The probe's length: fewer iterations for the same decision time mean a slower VM state.
+  st.counters["noise_iterations"] = static_cast<double>(probe.iterations);
   st.counters["expanded"] = static_cast<double>(expanded);
   st.counters["validated"] = first.plan.validated ? 1 : 0;
   st.SetLabel(summary(first));
