@@ -39,10 +39,10 @@ class Search {
     expand(root, 0);
     settle();
     if (best_) {
-      d.plan = *best_;
       d.status = timed_out_ ? SearchStatus::best_so_far : SearchStatus::found;
       if (best_->terminal == Terminal::parachute && !timed_out_)
         d.status = SearchStatus::infeasible;
+      d.plan = std::move(*best_);  // the search is over: nothing reads the best plan again
       mark_chosen();
     } else {
       // The guaranteed fallback: LI, then P, at the root, whatever the budget says.
@@ -75,9 +75,9 @@ class Search {
         p.start_soc = root.battery.soc_nominal;
         p.start_soc_pessimistic = root.battery.soc_pessimistic;
         p.validated = true;
-        best_ = p;
+        best_ = std::move(p);
       }
-      d.plan = *best_;
+      d.plan = std::move(*best_);
       d.status = timed_out_ ? SearchStatus::timeout : SearchStatus::infeasible;
       mark_chosen();
     }
