@@ -225,6 +225,11 @@ struct Reader {
   std::uint8_t at(std::int64_t j) const {
     return through(how, static_cast<std::uint8_t>(buf[j & mask]));
   }
+  // Whether the child's verdict at j reads as v: the stored byte compared with the one that reads
+  // as v (`through` is its own inverse), which a loop computes once, not a shift per read.
+  bool reads(std::int64_t j, std::uint8_t v) const {
+    return static_cast<std::uint8_t>(buf[j & mask]) == through(how, v);
+  }
   // Verdicts the child had emitted by the end of step base + t, all a parent may see then.
   std::int64_t avail(std::int64_t base, std::int64_t t) const {
     return base + (done_at != nullptr ? done_at[t] : t + 1);
@@ -1266,12 +1271,11 @@ struct Monitor::Impl {
   template <bool kAtEnd>
   static void advance_always(auto& n, const Reader& c, std::int64_t pc, std::int64_t k) {
     for (std::int64_t r = n.r0; r < pc; ++r) {
-      const std::uint8_t v = c.at(r);
-      if (v == kNo) {
+      if (c.reads(r, kNo)) {
         n.s0 = r;
         while (n.done <= r - n.lo) n.push(kNo);
       }
-      n.s1 = v == kUnknown ? r : n.s1;
+      n.s1 = c.reads(r, kUnknown) ? r : n.s1;
       const std::int64_t close = r - n.hi;  // this step's window is now complete
       if (close == n.done) {                // (done >= 0, so close >= 0 here)
         const std::int64_t from = close + n.lo;
@@ -1299,7 +1303,7 @@ struct Monitor::Impl {
         // whole window. The step waits then, and the cursors with it (they only resume scans).
         if (Q <= x) return;
         if (P <= x) {
-          if (q.at(x) == kYes) {
+          if (q.reads(x, kYes)) {
             n.push(kYes);
             continue;
           }
@@ -1311,17 +1315,17 @@ struct Monitor::Impl {
       // first known p-false (or hi). Decided unknown: some term is at least unknown whatever the
       // missing values are, and none can become true.
       n.r1 = std::max(n.r1, x);
-      while (n.r1 < P && p.at(n.r1) == kYes) ++n.r1;
+      while (n.r1 < P && p.reads(n.r1, kYes)) ++n.r1;
       n.s2 = std::max(n.s2, x);
-      while (n.s2 < Q && q.at(n.s2) != kYes) ++n.s2;
+      while (n.s2 < Q && !q.reads(n.s2, kYes)) ++n.s2;
       if (n.s2 < Q && n.s2 <= hi && n.r1 >= n.s2) {
         n.push(kYes);
         continue;
       }
       n.r0 = std::max(n.r0, x);
-      while (n.r0 < P && p.at(n.r0) != kNo) ++n.r0;
+      while (n.r0 < P && !p.reads(n.r0, kNo)) ++n.r0;
       n.s3 = std::max(n.s3, x);
-      while (n.s3 < Q && q.at(n.s3) == kNo) ++n.s3;
+      while (n.s3 < Q && q.reads(n.s3, kNo)) ++n.s3;
       std::uint8_t out;
       const std::int64_t lim = n.r0 < P ? std::min(hi, n.r0) : hi;
       const std::int64_t lim_true = n.r1 < P ? std::min(hi, n.r1) : hi;
@@ -1399,9 +1403,8 @@ struct Monitor::Impl {
       }
       const std::int64_t first = std::max<std::int64_t>(0, i - n.hi);
       while (n.r0 <= last && n.r0 < pc) {
-        const std::uint8_t v = c.at(n.r0);
-        if (v == kNo) n.s0 = n.r0;
-        if (v == kUnknown) n.s1 = n.r0;
+        if (c.reads(n.r0, kNo)) n.s0 = n.r0;
+        if (c.reads(n.r0, kUnknown)) n.s1 = n.r0;
         ++n.r0;
       }
       if (n.s0 >= first) {
@@ -1423,15 +1426,13 @@ struct Monitor::Impl {
       const std::int64_t i = n.done;
       const std::int64_t last = i - n.lo;
       while (n.r0 <= i && n.r0 < P) {
-        const std::uint8_t v = p.at(n.r0);
-        if (v == kNo) n.s0 = n.r0;
-        if (v != kYes) n.s1 = n.r0;
+        if (p.reads(n.r0, kNo)) n.s0 = n.r0;
+        if (!p.reads(n.r0, kYes)) n.s1 = n.r0;
         ++n.r0;
       }
       while (n.r1 <= last && n.r1 < Q) {
-        const std::uint8_t v = q.at(n.r1);
-        if (v == kYes) n.s2 = n.r1;
-        if (v != kNo) n.s3 = n.r1;
+        if (q.reads(n.r1, kYes)) n.s2 = n.r1;
+        if (!q.reads(n.r1, kNo)) n.s3 = n.r1;
         ++n.r1;
       }
       std::uint8_t out;
