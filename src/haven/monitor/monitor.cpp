@@ -235,6 +235,13 @@ struct Reader {
     return base + (done_at != nullptr ? done_at[t] : t + 1);
   }
 };
+// A Reader whose child is known to be synchronous, or known not to be: `avail` without the test.
+struct SyncReader : Reader {
+  std::int64_t avail(std::int64_t base, std::int64_t t) const { return base + t + 1; }
+};
+struct LaggingReader : Reader {
+  std::int64_t avail(std::int64_t base, std::int64_t t) const { return base + done_at[t]; }
+};
 
 // ---- word-parallel synchronous nodes
 //
@@ -1099,12 +1106,27 @@ struct Monitor::Impl {
               if constexpr (!kSync) n.done_at[t] = static_cast<std::int32_t>(n.done - base);
             }
           } else {
-            Hot h = Hot::of(n);  // the state in registers over the block
-            for (std::int64_t t = 0; t < count; ++t) {
-              kernel(h, a, b, base + t, t);
-              n.done_at[t] = static_cast<std::int32_t>(h.done - base);
+            auto over_block = [&](const auto& ra, const auto& rb) {
+              Hot h = Hot::of(n);  // the state in registers over the block
+              for (std::int64_t t = 0; t < count; ++t) {
+                kernel(h, ra, rb, base + t, t);
+                n.done_at[t] = static_cast<std::int32_t>(h.done - base);
+              }
+              h.store(n);
+            };
+            // Whether each child is synchronous is known here once for the block, so that the
+            // kernels' reads of what it had emitted by each step need no test.
+            if (a.done_at != nullptr) {
+              if (b.done_at != nullptr) {
+                over_block(LaggingReader{a}, LaggingReader{b});
+              } else {
+                over_block(LaggingReader{a}, SyncReader{b});
+              }
+            } else if (b.done_at != nullptr) {
+              over_block(SyncReader{a}, LaggingReader{b});
+            } else {
+              over_block(SyncReader{a}, SyncReader{b});
             }
-            h.store(n);
           }
         }
       };
@@ -1134,7 +1156,7 @@ struct Monitor::Impl {
       using R = const Reader&;
       using I = std::int64_t;
       // G a step at a time: over any child, and over a synchronous one in a block of one.
-      auto always_step = [base](auto& n, R a, R, I k, I t) {
+      auto always_step = [base](auto& n, const auto& a, const auto&, I k, I t) {
         advance_always<kAtEnd>(n, a, a.avail(base, t), k);
       };
       switch (run.op) {
@@ -1176,7 +1198,7 @@ struct Monitor::Impl {
                         [](TNode& n, R a, R, I b, I c) { always_sync_block(n, a, b, c); });
           break;
         case TOp::until:
-          lagging([base](auto& n, R a, R b, I k, I t) {
+          lagging([base](auto& n, const auto& a, const auto& b, I k, I t) {
             advance_until<kAtEnd>(n, a, a.avail(base, t), b, b.avail(base, t), k);
           });
           break;
@@ -1192,12 +1214,12 @@ struct Monitor::Impl {
               until_sync_block);
           break;
         case TOp::historically:
-          lagging([base](auto& n, R a, R, I k, I t) {
+          lagging([base](auto& n, const auto& a, const auto&, I k, I t) {
             advance_historically(n, a, a.avail(base, t), k);
           });
           break;
         case TOp::since:
-          lagging([base](auto& n, R a, R b, I k, I t) {
+          lagging([base](auto& n, const auto& a, const auto& b, I k, I t) {
             advance_since(n, a, a.avail(base, t), b, b.avail(base, t), k);
           });
           break;
