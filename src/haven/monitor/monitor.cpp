@@ -499,6 +499,12 @@ std::uint64_t load8(const Reader& r, std::int64_t j) {
 // at a time, as for synchronous operands: where an operand had not emitted a position by the
 // block's end (its ring holds an older verdict there), the other one is decisive, and so is the
 // result whatever the missing one reads.
+//
+// With one operand synchronous (its count after step t is t + 1 past base, never below the
+// other's), that one always leads, and `done` after step t is min(base + t + 1, next), next the
+// first position from the lagging operand's count on where the synchronous one is not decisive.
+// `next` stays while that count has not passed it (the positions before it are decisive), so it
+// is looked for only then, from that count (not from `done`: no chain of dependent loads).
 template <bool kXor>
 void lagging_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base,
                    std::int64_t count) {
@@ -508,29 +514,52 @@ void lagging_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base
                       db = through(b.how, decisive) * kBytes;
   const std::int64_t first = n.done;
   std::int64_t done = first;
-  for (std::int64_t t = 0; t < count; ++t) {
-    const std::int64_t pa = a.avail(base, t), pb = b.avail(base, t);
-    const bool a_leads = pa >= pb;
-    const Reader lead{a_leads ? a.buf : b.buf, a_leads ? a.mask : b.mask, nullptr, kAsIs};
-    const std::uint64_t d = a_leads ? da : db;
-    const std::int64_t end = std::max(pa, pb);
-    // From the slower count, not from `done`, so that the steps do not wait for each other:
-    // the positions in between are decided (they were, or both operands are known there).
-    std::int64_t s = std::min(pa, pb);
-    if (s < end) {
-      std::int64_t run = std::countr_zero(load8(lead, s) ^ d) >> 3;  // 8: all 8 decisive
-      s += run;
-      if (run == 8) {  // a long run: go on from `done`, never scanning a position twice
-        s = std::max(s, done);
+  if (a.done_at == nullptr || b.done_at == nullptr) {
+    const bool a_sync = a.done_at == nullptr;
+    const LaggingReader lagging{a_sync ? b : a};
+    const Reader sync{a_sync ? a.buf : b.buf, a_sync ? a.mask : b.mask, nullptr, kAsIs};
+    const std::uint64_t d = a_sync ? da : db;
+    const std::int64_t end = base + count;  // the synchronous operand's count after the block
+    std::int64_t next = kNever;
+    for (std::int64_t t = 0; t < count; ++t) {
+      const std::int64_t known = lagging.avail(base, t);
+      if (known > next) {
+        std::int64_t s = known;
         while (s < end) {
-          run = std::countr_zero(load8(lead, s) ^ d) >> 3;
+          const std::int64_t run = std::countr_zero(load8(sync, s) ^ d) >> 3;
           s += run;
           if (run < 8) break;
         }
+        next = std::min(s, end);
       }
+      done = std::min(base + t + 1, next);
+      n.done_at[t] = static_cast<std::int32_t>(done - base);
     }
-    done = std::min(s, end);
-    n.done_at[t] = static_cast<std::int32_t>(done - base);
+  } else {
+    for (std::int64_t t = 0; t < count; ++t) {
+      const std::int64_t pa = a.avail(base, t), pb = b.avail(base, t);
+      const bool a_leads = pa >= pb;
+      const Reader lead{a_leads ? a.buf : b.buf, a_leads ? a.mask : b.mask, nullptr, kAsIs};
+      const std::uint64_t d = a_leads ? da : db;
+      const std::int64_t end = std::max(pa, pb);
+      // From the slower count, not from `done`, so that the steps do not wait for each other:
+      // the positions in between are decided (they were, or both operands are known there).
+      std::int64_t s = std::min(pa, pb);
+      if (s < end) {
+        std::int64_t run = std::countr_zero(load8(lead, s) ^ d) >> 3;  // 8: all 8 decisive
+        s += run;
+        if (run == 8) {  // a long run: go on from `done`, never scanning a position twice
+          s = std::max(s, done);
+          while (s < end) {
+            run = std::countr_zero(load8(lead, s) ^ d) >> 3;
+            s += run;
+            if (run < 8) break;
+          }
+        }
+      }
+      done = std::min(s, end);
+      n.done_at[t] = static_cast<std::int32_t>(done - base);
+    }
   }
   for (std::int64_t c = first; c < done; c += kBlock) {
     const std::int64_t m = std::min(kBlock, done - c);

@@ -663,6 +663,38 @@ TEST(MonitorSemantics, LaggingUntilMatchesTheReferenceAWordAtATime) {
                                                      {64, 1, 40, 1, 1, 64, 2, 1, 100, 1});
 }
 
+// AND / XOR with one synchronous operand (lagging_block's path where that one always leads): an
+// atom, a synchronous AND, H or O, decisive over runs longer than a block ahead of an operand
+// lagging by up to 300 steps, read as is and negated (|| and ->), XOR decided by the
+// synchronous operand's unknowns, a lagging U or AND as the other operand, either order.
+TEST(MonitorSemantics, LaggingConnectivesOverASynchronousOperandMatchTheReferenceAWordAtATime) {
+  const char* formulas[] = {"(p && q) && G[0,300] p",    "G[0,70] p || H[0,5] q",
+                            "O[0,80] q -> F[0,65] p",    "F[0,130] p xor (p && !q)",
+                            "H[2,3] p && (q U[0,70] p)", "q && (G[0,9] p && F[0,40] q)",
+                            "(!p || q) <-> G[1,66] q"};
+  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1228u, 6, 2, 336);
+  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1229u, 6, 2, 336,
+                                                     {64, 1, 40, 1, 1, 64, 2, 1, 100, 1});
+}
+
+// S / T over operands that may lag (advance_since, its block over synchronous or lagging
+// children): p lagging behind a synchronous q (the pending step decided false by q and the last
+// p-false alone, or waiting for p), q lagging behind a synchronous p, both lagging, lo of 0 (the
+// witness at the step itself) and beyond a block, windows wider than a block, read negated (T),
+// on traces with unknown inputs (a p-unknown is not true: s1).
+TEST(MonitorSemantics, LaggingSinceMatchesTheReferenceAWordAtATime) {
+  const char* formulas[] = {"G[0,30] p S[0,5] q",
+                            "F[0,20] p S[3,70] q",
+                            "p S[0,8] G[0,40] q",
+                            "F[0,6] !p T[1,65] q",
+                            "G[0,10] p S[0,12] F[0,25] q",
+                            "(G[0,3] p && q) T[0,3] O[0,70] q",
+                            "H[0,2] F[0,9] p S[2,40] (q && p)"};
+  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1230u, 6, 2, 336);
+  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1231u, 6, 2, 336,
+                                                     {64, 1, 40, 1, 1, 64, 2, 1, 100, 1});
+}
+
 TEST(MonitorSemantics, FutureVerdictsComeAsSoonAsDecided) {
   const Spec spec = parse_ok("INPUT p: bool;\nFTSPEC g: G[0,5] p; f: F[0,5] p;\n");
   std::vector<Row> trace(8, Row{{1, Status::ok}});
