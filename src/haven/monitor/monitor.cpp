@@ -874,7 +874,9 @@ struct Monitor::Impl {
       TNode n = tnodes[old];
       if (n.op != TOp::atom) {
         n.c0 = new_index[n.c0];
-        if (has_two_children(n.op)) n.c1 = new_index[n.c1];
+        // A unary node's c1 is node 0, an atom (level 0 comes first), as Reader b expects; left
+        // as it was, it would name whatever node took index 0's old place.
+        n.c1 = has_two_children(n.op) ? new_index[n.c1] : 0;
       }
       sorted.push_back(n);
     }
