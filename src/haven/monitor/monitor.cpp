@@ -225,10 +225,22 @@ struct Reader {
   std::uint8_t at(std::int64_t j) const {
     return through(how, static_cast<std::uint8_t>(buf[j & mask]));
   }
+  // Whether the child's verdict at j reads as v: the stored byte compared with the one that reads
+  // as v (`through` is its own inverse), which a loop computes once, not a shift per read.
+  bool reads(std::int64_t j, std::uint8_t v) const {
+    return static_cast<std::uint8_t>(buf[j & mask]) == through(how, v);
+  }
   // Verdicts the child had emitted by the end of step base + t, all a parent may see then.
   std::int64_t avail(std::int64_t base, std::int64_t t) const {
     return base + (done_at != nullptr ? done_at[t] : t + 1);
   }
+};
+// A Reader whose child is known to be synchronous, or known not to be: `avail` without the test.
+struct SyncReader : Reader {
+  std::int64_t avail(std::int64_t base, std::int64_t t) const { return base + t + 1; }
+};
+struct LaggingReader : Reader {
+  std::int64_t avail(std::int64_t base, std::int64_t t) const { return base + done_at[t]; }
 };
 
 // ---- word-parallel synchronous nodes
@@ -487,6 +499,12 @@ std::uint64_t load8(const Reader& r, std::int64_t j) {
 // at a time, as for synchronous operands: where an operand had not emitted a position by the
 // block's end (its ring holds an older verdict there), the other one is decisive, and so is the
 // result whatever the missing one reads.
+//
+// With one operand synchronous (its count after step t is t + 1 past base, never below the
+// other's), that one always leads, and `done` after step t is min(base + t + 1, next), next the
+// first position from the lagging operand's count on where the synchronous one is not decisive.
+// `next` stays while that count has not passed it (the positions before it are decisive), so it
+// is looked for only then, from that count (not from `done`: no chain of dependent loads).
 template <bool kXor>
 void lagging_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base,
                    std::int64_t count) {
@@ -496,29 +514,52 @@ void lagging_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base
                       db = through(b.how, decisive) * kBytes;
   const std::int64_t first = n.done;
   std::int64_t done = first;
-  for (std::int64_t t = 0; t < count; ++t) {
-    const std::int64_t pa = a.avail(base, t), pb = b.avail(base, t);
-    const bool a_leads = pa >= pb;
-    const Reader lead{a_leads ? a.buf : b.buf, a_leads ? a.mask : b.mask, nullptr, kAsIs};
-    const std::uint64_t d = a_leads ? da : db;
-    const std::int64_t end = std::max(pa, pb);
-    // From the slower count, not from `done`, so that the steps do not wait for each other:
-    // the positions in between are decided (they were, or both operands are known there).
-    std::int64_t s = std::min(pa, pb);
-    if (s < end) {
-      std::int64_t run = std::countr_zero(load8(lead, s) ^ d) >> 3;  // 8: all 8 decisive
-      s += run;
-      if (run == 8) {  // a long run: go on from `done`, never scanning a position twice
-        s = std::max(s, done);
+  if (a.done_at == nullptr || b.done_at == nullptr) {
+    const bool a_sync = a.done_at == nullptr;
+    const LaggingReader lagging{a_sync ? b : a};
+    const Reader sync{a_sync ? a.buf : b.buf, a_sync ? a.mask : b.mask, nullptr, kAsIs};
+    const std::uint64_t d = a_sync ? da : db;
+    const std::int64_t end = base + count;  // the synchronous operand's count after the block
+    std::int64_t next = kNever;
+    for (std::int64_t t = 0; t < count; ++t) {
+      const std::int64_t known = lagging.avail(base, t);
+      if (known > next) {
+        std::int64_t s = known;
         while (s < end) {
-          run = std::countr_zero(load8(lead, s) ^ d) >> 3;
+          const std::int64_t run = std::countr_zero(load8(sync, s) ^ d) >> 3;
           s += run;
           if (run < 8) break;
         }
+        next = std::min(s, end);
       }
+      done = std::min(base + t + 1, next);
+      n.done_at[t] = static_cast<std::int32_t>(done - base);
     }
-    done = std::min(s, end);
-    n.done_at[t] = static_cast<std::int32_t>(done - base);
+  } else {
+    for (std::int64_t t = 0; t < count; ++t) {
+      const std::int64_t pa = a.avail(base, t), pb = b.avail(base, t);
+      const bool a_leads = pa >= pb;
+      const Reader lead{a_leads ? a.buf : b.buf, a_leads ? a.mask : b.mask, nullptr, kAsIs};
+      const std::uint64_t d = a_leads ? da : db;
+      const std::int64_t end = std::max(pa, pb);
+      // From the slower count, not from `done`, so that the steps do not wait for each other:
+      // the positions in between are decided (they were, or both operands are known there).
+      std::int64_t s = std::min(pa, pb);
+      if (s < end) {
+        std::int64_t run = std::countr_zero(load8(lead, s) ^ d) >> 3;  // 8: all 8 decisive
+        s += run;
+        if (run == 8) {  // a long run: go on from `done`, never scanning a position twice
+          s = std::max(s, done);
+          while (s < end) {
+            run = std::countr_zero(load8(lead, s) ^ d) >> 3;
+            s += run;
+            if (run < 8) break;
+          }
+        }
+      }
+      done = std::min(s, end);
+      n.done_at[t] = static_cast<std::int32_t>(done - base);
+    }
   }
   for (std::int64_t c = first; c < done; c += kBlock) {
     const std::int64_t m = std::min(kBlock, done - c);
@@ -833,7 +874,9 @@ struct Monitor::Impl {
       TNode n = tnodes[old];
       if (n.op != TOp::atom) {
         n.c0 = new_index[n.c0];
-        if (has_two_children(n.op)) n.c1 = new_index[n.c1];
+        // A unary node's c1 is node 0, an atom (level 0 comes first), as Reader b expects; left
+        // as it was, it would name whatever node took index 0's old place.
+        n.c1 = has_two_children(n.op) ? new_index[n.c1] : 0;
       }
       sorted.push_back(n);
     }
@@ -1094,12 +1137,27 @@ struct Monitor::Impl {
               if constexpr (!kSync) n.done_at[t] = static_cast<std::int32_t>(n.done - base);
             }
           } else {
-            Hot h = Hot::of(n);  // the state in registers over the block
-            for (std::int64_t t = 0; t < count; ++t) {
-              kernel(h, a, b, base + t, t);
-              n.done_at[t] = static_cast<std::int32_t>(h.done - base);
+            auto over_block = [&](const auto& ra, const auto& rb) {
+              Hot h = Hot::of(n);  // the state in registers over the block
+              for (std::int64_t t = 0; t < count; ++t) {
+                kernel(h, ra, rb, base + t, t);
+                n.done_at[t] = static_cast<std::int32_t>(h.done - base);
+              }
+              h.store(n);
+            };
+            // Whether each child is synchronous is known here once for the block, so that the
+            // kernels' reads of what it had emitted by each step need no test.
+            if (a.done_at != nullptr) {
+              if (b.done_at != nullptr) {
+                over_block(LaggingReader{a}, LaggingReader{b});
+              } else {
+                over_block(LaggingReader{a}, SyncReader{b});
+              }
+            } else if (b.done_at != nullptr) {
+              over_block(SyncReader{a}, LaggingReader{b});
+            } else {
+              over_block(SyncReader{a}, SyncReader{b});
             }
-            h.store(n);
           }
         }
       };
@@ -1129,7 +1187,7 @@ struct Monitor::Impl {
       using R = const Reader&;
       using I = std::int64_t;
       // G a step at a time: over any child, and over a synchronous one in a block of one.
-      auto always_step = [base](auto& n, R a, R, I k, I t) {
+      auto always_step = [base](auto& n, const auto& a, const auto&, I k, I t) {
         advance_always<kAtEnd>(n, a, a.avail(base, t), k);
       };
       switch (run.op) {
@@ -1171,7 +1229,7 @@ struct Monitor::Impl {
                         [](TNode& n, R a, R, I b, I c) { always_sync_block(n, a, b, c); });
           break;
         case TOp::until:
-          lagging([base](auto& n, R a, R b, I k, I t) {
+          lagging([base](auto& n, const auto& a, const auto& b, I k, I t) {
             advance_until<kAtEnd>(n, a, a.avail(base, t), b, b.avail(base, t), k);
           });
           break;
@@ -1187,12 +1245,12 @@ struct Monitor::Impl {
               until_sync_block);
           break;
         case TOp::historically:
-          lagging([base](auto& n, R a, R, I k, I t) {
+          lagging([base](auto& n, const auto& a, const auto&, I k, I t) {
             advance_historically(n, a, a.avail(base, t), k);
           });
           break;
         case TOp::since:
-          lagging([base](auto& n, R a, R b, I k, I t) {
+          lagging([base](auto& n, const auto& a, const auto& b, I k, I t) {
             advance_since(n, a, a.avail(base, t), b, b.avail(base, t), k);
           });
           break;
@@ -1266,12 +1324,11 @@ struct Monitor::Impl {
   template <bool kAtEnd>
   static void advance_always(auto& n, const Reader& c, std::int64_t pc, std::int64_t k) {
     for (std::int64_t r = n.r0; r < pc; ++r) {
-      const std::uint8_t v = c.at(r);
-      if (v == kNo) {
+      if (c.reads(r, kNo)) {
         n.s0 = r;
         while (n.done <= r - n.lo) n.push(kNo);
       }
-      n.s1 = v == kUnknown ? r : n.s1;
+      n.s1 = c.reads(r, kUnknown) ? r : n.s1;
       const std::int64_t close = r - n.hi;  // this step's window is now complete
       if (close == n.done) {                // (done >= 0, so close >= 0 here)
         const std::int64_t from = close + n.lo;
@@ -1299,7 +1356,7 @@ struct Monitor::Impl {
         // whole window. The step waits then, and the cursors with it (they only resume scans).
         if (Q <= x) return;
         if (P <= x) {
-          if (q.at(x) == kYes) {
+          if (q.reads(x, kYes)) {
             n.push(kYes);
             continue;
           }
@@ -1311,17 +1368,17 @@ struct Monitor::Impl {
       // first known p-false (or hi). Decided unknown: some term is at least unknown whatever the
       // missing values are, and none can become true.
       n.r1 = std::max(n.r1, x);
-      while (n.r1 < P && p.at(n.r1) == kYes) ++n.r1;
+      while (n.r1 < P && p.reads(n.r1, kYes)) ++n.r1;
       n.s2 = std::max(n.s2, x);
-      while (n.s2 < Q && q.at(n.s2) != kYes) ++n.s2;
+      while (n.s2 < Q && !q.reads(n.s2, kYes)) ++n.s2;
       if (n.s2 < Q && n.s2 <= hi && n.r1 >= n.s2) {
         n.push(kYes);
         continue;
       }
       n.r0 = std::max(n.r0, x);
-      while (n.r0 < P && p.at(n.r0) != kNo) ++n.r0;
+      while (n.r0 < P && !p.reads(n.r0, kNo)) ++n.r0;
       n.s3 = std::max(n.s3, x);
-      while (n.s3 < Q && q.at(n.s3) == kNo) ++n.s3;
+      while (n.s3 < Q && q.reads(n.s3, kNo)) ++n.s3;
       std::uint8_t out;
       const std::int64_t lim = n.r0 < P ? std::min(hi, n.r0) : hi;
       const std::int64_t lim_true = n.r1 < P ? std::min(hi, n.r1) : hi;
@@ -1399,9 +1456,8 @@ struct Monitor::Impl {
       }
       const std::int64_t first = std::max<std::int64_t>(0, i - n.hi);
       while (n.r0 <= last && n.r0 < pc) {
-        const std::uint8_t v = c.at(n.r0);
-        if (v == kNo) n.s0 = n.r0;
-        if (v == kUnknown) n.s1 = n.r0;
+        if (c.reads(n.r0, kNo)) n.s0 = n.r0;
+        if (c.reads(n.r0, kUnknown)) n.s1 = n.r0;
         ++n.r0;
       }
       if (n.s0 >= first) {
@@ -1423,15 +1479,13 @@ struct Monitor::Impl {
       const std::int64_t i = n.done;
       const std::int64_t last = i - n.lo;
       while (n.r0 <= i && n.r0 < P) {
-        const std::uint8_t v = p.at(n.r0);
-        if (v == kNo) n.s0 = n.r0;
-        if (v != kYes) n.s1 = n.r0;
+        if (p.reads(n.r0, kNo)) n.s0 = n.r0;
+        if (!p.reads(n.r0, kYes)) n.s1 = n.r0;
         ++n.r0;
       }
       while (n.r1 <= last && n.r1 < Q) {
-        const std::uint8_t v = q.at(n.r1);
-        if (v == kYes) n.s2 = n.r1;
-        if (v != kNo) n.s3 = n.r1;
+        if (q.reads(n.r1, kYes)) n.s2 = n.r1;
+        if (!q.reads(n.r1, kNo)) n.s3 = n.r1;
         ++n.r1;
       }
       std::uint8_t out;
