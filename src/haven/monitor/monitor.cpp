@@ -487,6 +487,18 @@ std::uint64_t load8(const Reader& r, std::int64_t j) {
   return x;
 }
 
+// The first position from s on, before `end` or just past it, whose stored byte is not
+// `decisive` (the byte repeated 8 times): 8 positions a load.
+std::int64_t decisive_run_end(const Reader& r, std::int64_t s, std::int64_t end,
+                              std::uint64_t decisive) {
+  while (s < end) {
+    const std::int64_t run = std::countr_zero(load8(r, s) ^ decisive) >> 3;  // 8: all 8 decisive
+    s += run;
+    if (run < 8) break;
+  }
+  return s;
+}
+
 // AND (kXor: XOR) over operands that may lag, steps [base, base + count) at once (what
 // advance_lagging does a step at a time). By the end of step t the positions below the slower
 // operand's count (min of the two) are decided; those from there up to the faster one's count
@@ -523,15 +535,7 @@ void lagging_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base
     std::int64_t next = kNever;
     for (std::int64_t t = 0; t < count; ++t) {
       const std::int64_t known = lagging.avail(base, t);
-      if (known > next) {
-        std::int64_t s = known;
-        while (s < end) {
-          const std::int64_t run = std::countr_zero(load8(sync, s) ^ d) >> 3;
-          s += run;
-          if (run < 8) break;
-        }
-        next = std::min(s, end);
-      }
+      if (known > next) next = std::min(decisive_run_end(sync, known, end, d), end);
       done = std::min(base + t + 1, next);
       n.done_at[t] = static_cast<std::int32_t>(done - base);
     }
@@ -546,16 +550,10 @@ void lagging_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base
       // the positions in between are decided (they were, or both operands are known there).
       std::int64_t s = std::min(pa, pb);
       if (s < end) {
-        std::int64_t run = std::countr_zero(load8(lead, s) ^ d) >> 3;  // 8: all 8 decisive
+        const std::int64_t run = std::countr_zero(load8(lead, s) ^ d) >> 3;  // 8: all 8 decisive
         s += run;
-        if (run == 8) {  // a long run: go on from `done`, never scanning a position twice
-          s = std::max(s, done);
-          while (s < end) {
-            run = std::countr_zero(load8(lead, s) ^ d) >> 3;
-            s += run;
-            if (run < 8) break;
-          }
-        }
+        // A long run: go on from `done`, never scanning a position twice.
+        if (run == 8) s = decisive_run_end(lead, std::max(s, done), end, d);
       }
       done = std::min(s, end);
       n.done_at[t] = static_cast<std::int32_t>(done - base);
