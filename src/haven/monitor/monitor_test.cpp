@@ -548,6 +548,16 @@ void expect_each_matches_the_reference_a_word_at_a_time(std::span<const char* co
       blocks);
 }
 
+// The lagging kernels' tests: the slowly changing traces in the word-at-a-time tests' blocks
+// (seed), then again (seed + 1) in uneven blocks of 1 to 100 steps, so that the step kernel goes
+// on from whatever state a block leaves.
+void expect_lagging_kernels_match_the_reference(std::span<const char* const> formulas,
+                                                std::uint32_t seed) {
+  expect_each_matches_the_reference_a_word_at_a_time(formulas, seed, 6, 2, 336);
+  expect_each_matches_the_reference_a_word_at_a_time(formulas, seed + 1, 6, 2, 336,
+                                                     {64, 1, 40, 1, 1, 64, 2, 1, 100, 1});
+}
+
 // The synchronous nodes' word-parallel kernels (a block's verdicts as two 64-bit masks): AND /
 // XOR over atoms, read as is and negated, H / O and S / T with windows around a word's width
 // (w = hi - lo of 0, 1, 62, 63, 64, 65, 197), lo below, at and above it (p's positions in q's
@@ -644,9 +654,7 @@ TEST(MonitorSemantics, LaggingPastOperatorsMatchTheReferenceAWordAtATime) {
       "H[0,63] F[0,2] q",       "O[2,66] G[0,70] p",        "H[64,65] F[0,40] p",
       "H[5,135] G[0,100] q",    "O[70,70] G[3,64] p",       "H[0,10] (p U[0,20] q)",
       "H[0,4] (G[0,3] p && q)", "O[0,2] H[1,65] F[0,30] !q"};
-  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1224u, 6, 2, 336);
-  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1225u, 6, 2, 336,
-                                                     {64, 1, 40, 1, 1, 64, 2, 1, 100, 1});
+  expect_lagging_kernels_match_the_reference(formulas, 1224u);
 }
 
 // U / R over operands that may lag (advance_until, its early returns): p lagging behind q by up
@@ -658,9 +666,7 @@ TEST(MonitorSemantics, LaggingUntilMatchesTheReferenceAWordAtATime) {
                             "F[0,64] p U[0,0] q",          "F[0,6] !p R[0,3] !q",
                             "p U[0,8] F[0,20] q",          "G[0,3] p R[1,70] F[0,2] q",
                             "F[0,10] p U[0,65] G[0,30] q", "H[0,2] F[0,9] p U[0,12] q"};
-  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1226u, 6, 2, 336);
-  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1227u, 6, 2, 336,
-                                                     {64, 1, 40, 1, 1, 64, 2, 1, 100, 1});
+  expect_lagging_kernels_match_the_reference(formulas, 1226u);
 }
 
 // AND / XOR with one synchronous operand (lagging_block's path where that one always leads): an
@@ -672,9 +678,7 @@ TEST(MonitorSemantics, LaggingConnectivesOverASynchronousOperandMatchTheReferenc
                             "O[0,80] q -> F[0,65] p",    "F[0,130] p xor (p && !q)",
                             "H[2,3] p && (q U[0,70] p)", "q && (G[0,9] p && F[0,40] q)",
                             "(!p || q) <-> G[1,66] q"};
-  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1228u, 6, 2, 336);
-  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1229u, 6, 2, 336,
-                                                     {64, 1, 40, 1, 1, 64, 2, 1, 100, 1});
+  expect_lagging_kernels_match_the_reference(formulas, 1228u);
 }
 
 // S / T over operands that may lag (advance_since, its block over synchronous or lagging
@@ -690,9 +694,7 @@ TEST(MonitorSemantics, LaggingSinceMatchesTheReferenceAWordAtATime) {
                             "G[0,10] p S[0,12] F[0,25] q",
                             "(G[0,3] p && q) T[0,3] O[0,70] q",
                             "H[0,2] F[0,9] p S[2,40] (q && p)"};
-  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1230u, 6, 2, 336);
-  expect_each_matches_the_reference_a_word_at_a_time(formulas, 1231u, 6, 2, 336,
-                                                     {64, 1, 40, 1, 1, 64, 2, 1, 100, 1});
+  expect_lagging_kernels_match_the_reference(formulas, 1230u);
 }
 
 TEST(MonitorSemantics, FutureVerdictsComeAsSoonAsDecided) {
