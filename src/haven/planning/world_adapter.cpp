@@ -58,16 +58,17 @@ TerrainProfile WorldAirspace::terrain_along(const Leg& leg) const {
   // the lowest; the ceiling is the planner's own concern).
   const double len = std::hypot(leg.to.east_m - leg.from.east_m, leg.to.north_m - leg.from.north_m);
   const int n = std::clamp(static_cast<int>(len / options_.terrain_step_m), 1, 1000);
+  // Sample i of n and its height above the terrain.
+  auto agl_at = [&](int i) {
+    const Position q = at_fraction(leg, static_cast<double>(i) / n);
+    return std::pair{q, q.alt_amsl_m - terrain_amsl_m(q.east_m, q.north_m)};
+  };
   p.max_agl_m = -std::numeric_limits<double>::infinity();
   if (world_.terrain().flat() && finite(leg.from) && finite(leg.to)) {
     // Over flat terrain the samples' heights above it rise or fall monotonically along the leg
     // (a + (b - a) s is monotone in s in floating point too): the highest is the last sample
     // when the leg climbs, else the first — reported, as the scan below would, at the first
     // sample that reaches it (a climb's last samples may round to the same height).
-    auto agl_at = [&](int i) {
-      const Position q = at_fraction(leg, static_cast<double>(i) / n);
-      return std::pair{q, q.alt_amsl_m - terrain_amsl_m(q.east_m, q.north_m)};
-    };
     int top = 0;
     if (leg.to.alt_amsl_m - leg.from.alt_amsl_m > 0) {
       top = n;
@@ -77,9 +78,7 @@ TerrainProfile WorldAirspace::terrain_along(const Leg& leg) const {
     std::tie(p.max_at, p.max_agl_m) = agl_at(top);
   } else {
     for (int i = 0; i <= n; ++i) {
-      const double s = static_cast<double>(i) / n;
-      const Position q = at_fraction(leg, s);
-      const double agl = q.alt_amsl_m - terrain_amsl_m(q.east_m, q.north_m);
+      const auto [q, agl] = agl_at(i);
       if (agl > p.max_agl_m) {
         p.max_agl_m = agl;
         p.max_at = q;
