@@ -183,9 +183,9 @@ void percentiles(benchmark::State& st, std::vector<double> us, const std::string
 }
 
 // The machine's own tail, measured in the same moments as the decisions: a chain of dependent
-// multiply-adds that touches no memory, as long as a decision (`iterations`, calibrated on the
-// first one), timed right after each decision exactly as the decision is. Its p90 / p99 above
-// its median are what interrupts and vCPU stops added to any computation of that length in
+// multiply-adds that touches no memory, as long as a warm decision (`iterations`, calibrated on
+// the median of 21), timed right after each decision exactly as the decision is. Its p90 / p99
+// above its median are what interrupts and vCPU stops added to any computation of that length in
 // those moments: the VM's speed state and stops change within seconds, so a probe run before or
 // after the decisions would see other moments.
 struct NoiseProbe {
