@@ -317,6 +317,36 @@ struct Router::Impl {
     return &goal_distances.emplace(goal_key, std::move(d)).first->second;
   }
 
+  // Goals a query found no path to, with the vertices that connect to them when every keep-out
+  // counts: the usable candidate vertices reached from the goal over the edges A* relaxes (free
+  // segments, a tangent at each vertex end, bitangent partners), breadth first. A path that A*
+  // finds is free of every keep-out and bends only at usable vertices, so it reaches the goal
+  // through that set: a later query to the goal whose start has no free tangent segment to one of
+  // them (nor to the goal) has no path, known without a search. Kept for a landing site's shared
+  // key in a tabulated graph, and used only when the goal's set is small (a pocket of the
+  // keep-outs, as a site behind others' volumes): then the test costs a few segments, never more
+  // than the search it replaces. Guarded by shared_memo_mutex; entries are never erased.
+  static constexpr std::size_t kPocketMaxVertices = 64;
+  struct Pocket {
+    bool small = false;                   // at most kPocketMaxVertices reach the goal
+    std::vector<std::uint32_t> vertices;  // those vertices, when small
+  };
+  mutable std::unordered_map<std::uint32_t, Pocket> pockets;
+  const Pocket* pocket_of(std::uint32_t goal_key) const {
+    const std::lock_guard lock(shared_memo_mutex);
+    const auto it = pockets.find(goal_key);
+    return it == pockets.end() ? nullptr : &it->second;
+  }
+  void learn_pocket(const Point& goal, SegmentMemo& memo) const;
+  // Whether a start can reach the goal of `pocket` (a small one): a free segment to the goal or,
+  // tangent at the vertex, to one of the pocket's vertices.
+  bool reaches(const Point& start, const Point& goal, const Pocket& pocket,
+               SegmentMemo& memo) const;
+  bool usable_with_all(const Vertex& v) const {
+    return v.candidate && !v.outside_inclusion && v.inside_count == 0;
+  }
+  std::vector<char> all_shapes() const { return std::vector<char>(shapes.size(), 1); }
+
   // The buffers of one query's A* runs and working sets, kept from run to run so that the many
   // runs of a query (growing working sets, alternatives) allocate only while they grow.
   // `node_of` holds kNone everywhere between runs (each run resets the entries it set).
@@ -694,6 +724,48 @@ Router::Impl::Search Router::Impl::astar(const Point& s, const Point& g,
   return out;
 }
 
+void Router::Impl::learn_pocket(const Point& goal, SegmentMemo& memo) const {
+  if (bitangent_words == 0 || !shared_key(memo.goal) || pocket_of(memo.goal)) return;
+  const std::vector<char> all = all_shapes();
+  Pocket pocket;
+  std::vector<char> reached(vertices.size(), 0);
+  std::vector<std::uint32_t>& queue = pocket.vertices;  // breadth first, in the order reached
+  auto reach = [&](std::uint32_t v) {
+    reached[v] = 1;
+    queue.push_back(v);
+    return queue.size() <= kPocketMaxVertices;
+  };
+  bool small = true;
+  for (std::uint32_t v = 0; v < vertices.size() && small; ++v)
+    if (usable_with_all(vertices[v]) && tangent(vertices[v], goal) &&
+        visible(vertices[v].p, goal, v, memo.goal, all, memo))
+      small = reach(v);
+  for (std::size_t head = 0; head < queue.size() && small; ++head) {
+    const std::uint32_t u = queue[head];
+    const std::uint32_t c = vertices[u].candidate_index;
+    for (std::uint32_t k = partners_begin[c]; k < partners_begin[c + 1] && small; ++k) {
+      const std::uint32_t w = partners[k].vertex;
+      if (reached[w] || !usable_with_all(vertices[w])) continue;
+      if (visible(vertices[u].p, vertices[w].p, u, w, all, memo)) small = reach(w);
+    }
+  }
+  pocket.small = small;
+  if (!small) pocket.vertices.clear();
+  std::sort(pocket.vertices.begin(), pocket.vertices.end());
+  const std::lock_guard lock(shared_memo_mutex);
+  pockets.try_emplace(memo.goal, std::move(pocket));
+}
+
+bool Router::Impl::reaches(const Point& start, const Point& goal, const Pocket& pocket,
+                           SegmentMemo& memo) const {
+  const std::vector<char> all = all_shapes();
+  if (visible(start, goal, start_key(), memo.goal, all, memo)) return true;
+  for (std::uint32_t v : pocket.vertices)
+    if (tangent(vertices[v], start) && visible(start, vertices[v].p, start_key(), v, all, memo))
+      return true;
+  return false;
+}
+
 Router::Impl::Search Router::Impl::shortest(const Point& s, const Point& g,
                                             const std::vector<char>& blocked, SegmentMemo& memo,
                                             Workspace& work) const {
@@ -973,14 +1045,23 @@ void RouteQuery::State::begin(Point from_point, Point to_point) {
 
   memo.goal = m.goal_key_for(to);
   memo.goal_distances = m.goal_distances_for(memo.goal, to);
+  auto no_path = [&] {
+    status = RouteStatus::no_path;
+    reason = fmt::format("no path: start and goal are separated by keep-outs (margin {} m)",
+                         m.options.margin_m);
+  };
+  if (const auto* pocket = m.pocket_of(memo.goal);
+      pocket && pocket->small && !m.reaches(start, to, *pocket, memo)) {
+    no_path();  // searches stays 0: known from the goal's pocket
+    return;
+  }
   std::vector<char> none(m.vertices.size(), 0);
   Router::Impl::Search best = m.shortest(start, to, none, memo, *work);
   searches = 1;
   polygons_considered = best.considered;
   if (!best.found) {
-    status = RouteStatus::no_path;
-    reason = fmt::format("no path: start and goal are separated by keep-outs (margin {} m)",
-                         m.options.margin_m);
+    no_path();
+    m.learn_pocket(to, memo);
     return;
   }
   status = RouteStatus::found;

@@ -273,6 +273,44 @@ TEST(Router, AnEnclosedStartHasNoPath) {
   EXPECT_EQ(inside.status, RouteStatus::found);
 }
 
+// Four overlapping walls around (40..60, 40..60), the west one with a gap of `gap_m` (0: closed).
+Scene walled_pocket(double gap_m) {
+  Scene scene;
+  scene.keep_outs.push_back({"south", box_polygon(30, 30, 70, 40)});
+  scene.keep_outs.push_back({"north", box_polygon(30, 60, 70, 70)});
+  scene.keep_outs.push_back({"east", box_polygon(60, 30, 70, 70)});
+  if (gap_m > 0) {
+    scene.keep_outs.push_back({"west-lower", box_polygon(30, 30, 40, 50 - gap_m / 2)});
+    scene.keep_outs.push_back({"west-upper", box_polygon(30, 50 + gap_m / 2, 40, 70)});
+  } else {
+    scene.keep_outs.push_back({"west", box_polygon(30, 30, 40, 70)});
+  }
+  return scene;
+}
+
+TEST(Router, AGoalInAClosedPocketIsKnownUnreachableAfterTheFirstSearch) {
+  Scene scene = walled_pocket(0);
+  scene.keep_outs.push_back({"inner", box_polygon(48, 48, 52, 52)});  // vertices in the pocket
+  const Router router = make(scene, 1.0);
+  const Point goal(45, 55);
+  RouteQuery first = router.query(Point(0, 0), goal, 2);
+  EXPECT_EQ(first.status(), RouteStatus::no_path);
+  EXPECT_EQ(first.searches(), 1u);
+  // Asked again from elsewhere outside: no path, and no search.
+  RouteQuery again = router.query(Point(100, 20), goal, 2);
+  EXPECT_EQ(again.status(), RouteStatus::no_path);
+  EXPECT_EQ(again.searches(), 0u);
+  EXPECT_FALSE(again.reason().empty());
+  // From inside the pocket, behind the inner keep-out: routed around it as before.
+  RouteQuery inside = router.query(Point(55, 45), goal, 2);
+  EXPECT_EQ(inside.status(), RouteStatus::found);
+  EXPECT_EQ(inside.searches(), 1u);
+  // A wall with a gap is no pocket: every query searches.
+  const Router open = make(walled_pocket(6), 1.0);
+  EXPECT_EQ(open.query(Point(0, 0), goal, 2).status(), RouteStatus::found);
+  EXPECT_EQ(open.query(Point(100, 20), goal, 2).status(), RouteStatus::found);
+}
+
 TEST(Router, StaysInsideTheInclusionArea) {
   // An L-shaped operating area; the straight line would cut the corner outside it.
   Polygon l_shape;
@@ -494,6 +532,64 @@ RC_GTEST_PROP(Router, MatchesTheBruteForceShortestPathOnRandomScenes, ()) {
       Router::build(scene, RouterOptions{.margin_m = margin, .bitangent_matrix_max_candidates = 0});
   RC_ASSERT(untabled.has_value());
   RC_ASSERT(same_points(untabled->route(s, g, 2).routes, r.routes));
+}
+
+// What a router learns from a query that found no path (the goal's pocket) never changes an
+// answer: on scenes of walls around a pocket (closed or with a gap, margins that close small
+// gaps, keep-outs inside and outside), a router that answered queries to the goal from other
+// starts first gives, for every start, the status and routes of a router that did not, and finds
+// a route exactly when the brute-force reference does.
+RC_GTEST_PROP(Router, WhatANoPathQueryTeachesNeverChangesAnAnswer, ()) {
+  const double gap = *rc::gen::inRange(0, 3) == 0 ? 0.0 : *rc::gen::inRange(1, 80) / 10.0;
+  Scene scene = walled_pocket(gap);
+  const int inner = *rc::gen::inRange(0, 3);
+  for (int i = 0; i < inner; ++i) {
+    const double cx = *rc::gen::inRange(43, 58), cy = *rc::gen::inRange(43, 58);
+    scene.keep_outs.push_back(
+        {"inner" + std::to_string(i), random_star(cx, cy, *rc::gen::inRange(1, 5), true)});
+  }
+  if (*rc::gen::arbitrary<bool>())
+    scene.keep_outs.push_back(
+        {"outer", random_star(*rc::gen::inRange(75, 95), *rc::gen::inRange(5, 95), 4, false)});
+  // Round joins of 8 points keep the brute-force reference's graph small.
+  const RouterOptions options{
+      .margin_m = *rc::gen::arbitrary<bool>() ? 0.0 : *rc::gen::inRange(1, 30) / 10.0,
+      .points_per_circle = 8};
+  auto warm = Router::build(scene, options);
+  RC_ASSERT(warm.has_value());
+  const auto& grown = warm->grown_keep_outs();
+  auto blocked = [&](const Point& p) {
+    for (const Polygon& poly : grown)
+      if (!poly.outer().empty() && bg::within(p, poly)) return true;
+    return false;
+  };
+  auto free_point = [&](int lo, int hi) -> std::optional<Point> {
+    for (int attempt = 0; attempt < 30; ++attempt) {
+      const Point p(*rc::gen::inRange(lo * 10, hi * 10) / 10.0,
+                    *rc::gen::inRange(lo * 10, hi * 10) / 10.0);
+      if (!blocked(p)) return p;
+    }
+    return std::nullopt;
+  };
+  const auto goal = *rc::gen::arbitrary<bool>() ? free_point(40, 60) : free_point(-10, 110);
+  RC_PRE(goal.has_value());
+  int unsearched = 0;
+  for (int k = 0; k < 4; ++k) {
+    const auto s = k % 2 == 0 ? free_point(-10, 110) : free_point(40, 60);
+    if (!s) continue;
+    auto cold = Router::build(scene, options);
+    RC_ASSERT(cold.has_value());
+    const RouteResult expected = cold->route(*s, *goal, 2);
+    RouteQuery query = warm->query(*s, *goal, 2);
+    if (query.searches() == 0) ++unsearched;
+    RC_ASSERT(query.status() == expected.status);
+    std::vector<Route> routes;
+    while (auto r = query.next()) routes.push_back(std::move(*r));
+    RC_ASSERT(same_points(routes, expected.routes));
+    RC_ASSERT((expected.status == RouteStatus::found) ==
+              std::isfinite(brute_force_length(*s, *goal, grown, std::nullopt)));
+  }
+  RC_CLASSIFY(unsearched > 0, "answered from the pocket");
 }
 
 RC_GTEST_PROP(Router, AStartInsideAlwaysLeavesStraightToTheNearestFreeBoundaryPoint, ()) {
