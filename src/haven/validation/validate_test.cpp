@@ -149,6 +149,71 @@ TEST(Validator, RejectsALegThroughAReservedVolumeInItsWindow) {
   EXPECT_FALSE(has_rule(later.check(plan), "reserved_volume"));
 }
 
+// A volume is its polygon, not its box, and not the hull of a leg's ends: a leg through a
+// triangle's box beside the triangle is clear of it, a leg inside the triangle is not, and a leg
+// between the two arms of an L-shaped own volume leaves it across the notch.
+TEST(Validator, AVolumeIsItsPolygonNotItsBoxNorALegsEnds) {
+  const core::LocalFrame frame(testing::kOrigin);
+  auto outline = [&](std::vector<std::pair<double, double>> points) {
+    world::Footprint fp;
+    fp.shape = world::Shape::polygon;
+    for (auto [x, y] : points) fp.ring.push_back(frame.to_latlon(x, y));
+    return fp;
+  };
+  world::WorldData data;
+  data.name = "shapes";
+  data.origin = testing::kOrigin;
+  data.terrain.flat_elevation_amsl_m = 0;
+  data.datum.home_amsl_m = 0;
+  data.volumes.push_back(testing::volume(
+      "own", world::VolumeKind::own_operating,
+      outline({{0, 0}, {200, 0}, {200, 50}, {50, 50}, {50, 200}, {0, 200}}), 0, 40));
+  data.volumes.push_back(testing::volume("triangle", world::VolumeKind::reserved_other,
+                                         outline({{100, 100}, {200, 100}, {200, 200}}), 0, 40));
+  auto built = world::World::build(std::move(data));
+  ASSERT_TRUE(built) << built.error().details.format_all();
+  const world::World& world = *built;
+  // Legs at 10 m through `points`, flown by `schema` (DA: an emergency, outside the own volume
+  // allowed).
+  auto check = [&](std::vector<planning::Position> points, const std::string& schema) {
+    planning::Plan plan;
+    plan.terminal = planning::Terminal::mission_complete;
+    plan.start = points.front();
+    plan.start_t_s = 0;
+    plan.start_soc = plan.start_soc_pessimistic = 0.9;
+    for (std::size_t i = 1; i < points.size(); ++i) {
+      const planning::Position& from = points[i - 1];
+      const planning::Position& to = points[i];
+      planning::Step step;
+      step.kind = planning::StepKind::go_to;
+      step.schema = schema;
+      step.label = "leg";
+      step.position = to;
+      step.t_s = (plan.steps.empty() ? 0.0 : plan.steps.back().t_s) +
+                 std::hypot(to.east_m - from.east_m, to.north_m - from.north_m) / 4.0 + 1.0;
+      step.soc_fraction = step.soc_pessimistic = 0.9;
+      plan.steps.push_back(step);
+    }
+    return validate(plan, world, nullptr, nullptr, nullptr, nullptr);
+  };
+  // In the triangle's box, above its diagonal y = x.
+  const auto beside = check({{60, 150, 10}, {105, 150, 10}, {150, 195, 10}}, "DA");
+  EXPECT_FALSE(has_rule(beside, "reserved_volume")) << rules(beside);
+  // Into the triangle, then a leg wholly inside it (a plan is not held to a volume it starts in).
+  const auto inside = check({{150, 60, 10}, {150, 110, 10}, {190, 150, 10}}, "DA");
+  EXPECT_TRUE(has_rule(inside, "reserved_volume")) << rules(inside);
+  ASSERT_FALSE(inside.violations.empty());
+  const auto into_only =
+      check({{150, 60, 10}, {150, 90, 10}, {150, 110, 10}, {190, 150, 10}}, "DA");
+  EXPECT_TRUE(std::any_of(into_only.violations.begin(), into_only.violations.end(),
+                          [](const Violation& v) { return v.step == 2; }))
+      << rules(into_only);
+  const auto across_notch = check({{25, 150, 10}, {150, 25, 10}}, "FP");
+  EXPECT_TRUE(has_rule(across_notch, "own_volume")) << rules(across_notch);
+  const auto along_arm = check({{10, 25, 10}, {190, 25, 10}}, "FP");
+  EXPECT_TRUE(along_arm.ok()) << rules(along_arm);
+}
+
 TEST(Validator, RejectsTooLittleCharge) {
   Bench s;
   s.health.labels[Ids::lidar] = FaultLabel::bad;
