@@ -122,6 +122,47 @@ void BM_RouterQueryCold(benchmark::State& state) {
   state.counters["searches"] = static_cast<double>(result.searches);
 }
 
+// The scene with the goal walled in (four overlapping walls, 5 m thick, 15 m from it on every
+// side): no route exists. Cold, each query on a router that has answered nothing (the search
+// finds no path); warm, one router asked again, as a planner asks every decision cycle for a
+// landing site behind others' volumes (a router of a tabulated graph — the 10-polygon scene —
+// keeps the vertices connected to the goal after the first no-path answer and then tests only
+// the start's segments to them: `searches` 0; the larger scenes search every time).
+void BM_RouterNoPath(benchmark::State& state) {
+  BenchScene s = scene(static_cast<int>(state.range(0)));
+  const bool warm = state.range(1) != 0;
+  const double gx = s.goal.x(), gy = s.goal.y();
+  auto wall = [&](double x0, double y0, double x1, double y1) {
+    Polygon p;
+    for (const Point& q :
+         {Point(x0, y0), Point(x0, y1), Point(x1, y1), Point(x1, y0), Point(x0, y0)})
+      bg::append(p.outer(), q);
+    bg::correct(p);
+    s.scene.keep_outs.push_back({"wall" + std::to_string(s.scene.keep_outs.size()), p});
+  };
+  wall(gx - 20, gy - 20, gx + 20, gy - 15);
+  wall(gx - 20, gy + 15, gx + 20, gy + 20);
+  wall(gx - 20, gy - 20, gx - 15, gy + 20);
+  wall(gx + 15, gy - 20, gx + 20, gy + 20);
+  auto built = Router::build(s.scene, RouterOptions{.margin_m = kMarginM});
+  if (!built) std::abort();
+  std::optional<Router> router(std::move(*built));
+  RouteResult result = router->route(s.start, s.goal);
+  if (result.status != RouteStatus::no_path) std::abort();
+  for (auto _ : state) {
+    if (!warm) {
+      state.PauseTiming();
+      auto fresh = Router::build(s.scene, RouterOptions{.margin_m = kMarginM});
+      if (!fresh) std::abort();
+      router.emplace(std::move(*fresh));
+      state.ResumeTiming();
+    }
+    result = router->route(s.start, s.goal);
+    benchmark::DoNotOptimize(result);
+  }
+  state.counters["searches"] = static_cast<double>(result.searches);
+}
+
 // RRT* on the same grown polygons (validity = not strictly inside any), with a time budget.
 void BM_OmplRrtStar(benchmark::State& state) {
   namespace ob = ompl::base;
@@ -195,6 +236,14 @@ BENCHMARK(BM_RouterQueryCold)
     ->Args({100, 0})
     ->Args({1000, 0})
     ->Args({1000, 2})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RouterNoPath)
+    ->Args({10, 0})
+    ->Args({10, 1})
+    ->Args({100, 0})
+    ->Args({100, 1})
+    ->Args({1000, 0})
+    ->Args({1000, 1})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OmplRrtStar)
     ->Args({10, 100})

@@ -325,7 +325,10 @@ struct Router::Impl {
   // them (nor to the goal) has no path, known without a search. Kept for a landing site's shared
   // key in a tabulated graph, and used only when the goal's set is small (a pocket of the
   // keep-outs, as a site behind others' volumes): then the test costs a few segments, never more
-  // than the search it replaces. Guarded by shared_memo_mutex; entries are never erased.
+  // than the search it replaces. Only a tabulated graph learns: there finding the set relaxes
+  // partner lists, while a large graph would test the goal's segment to every vertex (measured:
+  // 1,000 polygons, the first no-path query 3.4 -> 7.6 ms), once per goal that fails, and a start
+  // walled in fails every goal. Guarded by shared_memo_mutex; entries are never erased.
   static constexpr std::size_t kPocketMaxVertices = 64;
   struct Pocket {
     bool small = false;                   // at most kPocketMaxVertices reach the goal
