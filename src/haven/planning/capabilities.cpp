@@ -184,46 +184,51 @@ Capabilities get_ac_capabilities(const fml::CompiledModel& model, const State& s
                           mode_of(model, state), health.groups);
 }
 
-bool impacts_differ(const fml::CompiledModel& model, const Health& health,
-                    const AmbiguityGroup& group, const State& state) {
-  if (group.faults.size() < 2) return false;
+std::vector<MemberOutcome> member_outcomes(const fml::CompiledModel& model, const Health& health,
+                                           const AmbiguityGroup& group, const State& state) {
   const auto applied = applied_recoveries(model, state);
   const auto base = bad_only(model, health);
-  std::optional<Capabilities> first;
+  std::vector<MemberOutcome> out;
+  out.reserve(group.faults.size());
   for (std::size_t f : group.faults) {
     if (f >= base.size()) continue;
     auto present = base;
     present.set(f);
-    auto caps = capabilities_for(model, present, applied, mode_of(model, state));
-    caps.assumed_faults = core::Bitset();  // compare effects, not causes
-    if (!first) {
-      first = std::move(caps);
-    } else if (!(caps == *first)) {
-      return true;
+    out.push_back({f, capabilities_for(model, present, applied, mode_of(model, state))});
+    out.back().caps.assumed_faults = core::Bitset();
+  }
+  return out;
+}
+
+bool impacts_differ(const AmbiguityGroup& group, const std::vector<MemberOutcome>& outcomes) {
+  if (group.faults.size() < 2) return false;
+  for (const auto& o : outcomes)
+    if (!(o.caps == outcomes.front().caps)) return true;
+  return false;
+}
+
+bool impacts_differ(const fml::CompiledModel& model, const Health& health,
+                    const AmbiguityGroup& group, const State& state) {
+  return impacts_differ(group, member_outcomes(model, health, group, state));
+}
+
+std::size_t worst_member(const AmbiguityGroup& group, const std::vector<MemberOutcome>& outcomes) {
+  std::size_t worst = group.faults.empty() ? fml::kNone : group.faults.front();
+  std::optional<MemberScore> worst_score;
+  for (const auto& o : outcomes) {
+    MemberScore s{o.caps.functions.count(), o.caps.min_of("alt_agl_m")};
+    if (!worst_score || s.available < worst_score->available ||
+        (s.available == worst_score->available && s.floor_m > worst_score->floor_m)) {
+      worst_score = s;
+      worst = o.fault;
     }
   }
-  return false;
+  return worst;
 }
 
 std::size_t worst_member(const fml::CompiledModel& model, const Health& health,
                          const AmbiguityGroup& group, const State& state) {
-  const auto applied = applied_recoveries(model, state);
-  const auto base = bad_only(model, health);
-  std::size_t worst = group.faults.empty() ? fml::kNone : group.faults.front();
-  std::optional<MemberScore> worst_score;
-  for (std::size_t f : group.faults) {
-    if (f >= base.size()) continue;
-    auto present = base;
-    present.set(f);
-    auto caps = capabilities_for(model, present, applied, mode_of(model, state));
-    MemberScore s{caps.functions.count(), caps.min_of("alt_agl_m")};
-    if (!worst_score || s.available < worst_score->available ||
-        (s.available == worst_score->available && s.floor_m > worst_score->floor_m)) {
-      worst_score = s;
-      worst = f;
-    }
-  }
-  return worst;
+  return worst_member(group, member_outcomes(model, health, group, state));
 }
 
 Health resolve(const Health& health, std::size_t group_index, std::size_t member) {

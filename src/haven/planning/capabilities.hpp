@@ -61,13 +61,25 @@ std::vector<std::size_t> applied_recoveries(const fml::CompiledModel& model, con
 Capabilities get_ac_capabilities(const fml::CompiledModel& model, const State& state,
                                  const Health& health);
 
+// What each member of a group would leave the aircraft with: the member evaluated alone on top of
+// the BAD faults, in the group's order (members outside the model skipped). Its capabilities'
+// assumed_faults are empty: the outcomes compare by effects, not causes.
+struct MemberOutcome {
+  std::size_t fault = 0;
+  Capabilities caps;
+};
+std::vector<MemberOutcome> member_outcomes(const fml::CompiledModel& model, const Health& health,
+                                           const AmbiguityGroup& group, const State& state);
+
 // Whether the members of a group leave the aircraft with different capabilities (then active
-// diagnosis is worth flying). Each member is evaluated alone on top of the BAD faults.
+// diagnosis is worth flying).
+bool impacts_differ(const AmbiguityGroup& group, const std::vector<MemberOutcome>& outcomes);
 bool impacts_differ(const fml::CompiledModel& model, const Health& health,
                     const AmbiguityGroup& group, const State& state);
 
 // The member whose capabilities are worst (most functions lost, then tightest altitude floor,
 // then lowest index): the outcome an AD step is planned for.
+std::size_t worst_member(const AmbiguityGroup& group, const std::vector<MemberOutcome>& outcomes);
 std::size_t worst_member(const fml::CompiledModel& model, const Health& health,
                          const AmbiguityGroup& group, const State& state);
 

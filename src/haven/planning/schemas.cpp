@@ -170,7 +170,8 @@ class ActiveDiagnosisSchema final : public Schema {
         if (f < model.faults.size()) members += (members.empty() ? "" : ",") + model.faults[f].id;
       std::map<std::string, std::string> args;
       set_arg(ctx, args, "group", members);
-      if (!impacts_differ(model, node.health, group, node.state)) {
+      const auto outcomes = member_outcomes(model, node.health, group, node.state);
+      if (!impacts_differ(group, outcomes)) {
         if (emit(not_applicable(args,
                                 why(ctx, "same_impacts",
                                     "the members of the group leave the same capabilities", node))))
@@ -248,7 +249,7 @@ class ActiveDiagnosisSchema final : public Schema {
       }
       Candidate c;
       c.args = args;
-      const std::size_t worst = worst_member(model, node.health, group, node.state);
+      const std::size_t worst = worst_member(group, outcomes);
       set_arg(ctx, c.args, "at", at ? ctx.mission.waypoints[*at].id : "here");
       set_arg(ctx, c.args, "worst_outcome",
               worst < model.faults.size() ? model.faults[worst].id : "");
