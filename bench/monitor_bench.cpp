@@ -2,7 +2,7 @@
 // Monitor throughput in formula-steps per second: 1, 10 and 100 random formulas of depth 1-5
 // with intervals up to 1,000 steps, over a 1,000,000-step trace; and the engine memory per
 // formula (docs/performance/monitor.md). Deterministic: fixed seeds. Two paths over the same
-// rows: step() a row at a time (BM_MonitorTrace1M*, the live path) and step_block() over 64
+// rows: step() a row at a time (BM_MonitorTrace1M*, the live path) and step_block() over 256
 // rows at a time (BM_MonitorTrace1MBlock*, recorded traces); both over the same rows, generated
 // once before the timed loops.
 #include <algorithm>
@@ -98,8 +98,9 @@ struct Bits {
   }
 };
 
-// Rows per Monitor::step_block call in the batch benchmarks: the engine's own block.
-constexpr std::size_t kBlockRows = 64;
+// Rows per Monitor::step_block call in the batch benchmarks: the engine's own block (kBlock in
+// monitor.cpp, 256 steps since round 11; 64 before).
+constexpr std::size_t kBlockRows = 256;
 
 // The trace: kTraceSteps rows of kInputs samples, generated once (a recorded trace is data in
 // memory, so the timed loop measures the monitor, not the generator). Each input stays put most

@@ -206,9 +206,16 @@ struct Hot {
 
 // Steps per block (Monitor::step_block splits longer runs; step() is a block of one). Every ring
 // holds kBlock more verdicts than its readers look back, because a child runs through the whole
-// block before its parents read it; 64 steps amortise the per-node, per-block work (dispatch,
-// loading the node's state) to a fraction of a cycle a step.
-constexpr std::int64_t kBlock = 64;
+// block before its parents read it. The per-node, per-block work (dispatch, loading the node's
+// state and its readers, the word kernels' first and last word) is about 35 ns a node (blocks of
+// 32 against 64 at 10 and 100 formulas of depth 5): 256 steps make it a fraction of a cycle a
+// step; 512 gained nothing more (docs/performance/monitor.md, round 11).
+constexpr std::int64_t kBlock = 256;
+// Steps per word of the word-parallel kernels (masks of 64 bits): a block is up to 4 words.
+constexpr std::int64_t kWord = 64;
+// Steps the value layer runs at a time within a block (its columns hold kFront samples each, so
+// that the inputs, values and atoms of a part stay in the L1 cache).
+constexpr std::int64_t kFront = 64;
 // What a synchronous node's done_at would hold: t + 1 verdicts after the block's step t.
 constexpr std::array<std::int32_t, kBlock> kCountAfter = [] {
   std::array<std::int32_t, kBlock> a{};
@@ -245,12 +252,12 @@ struct LaggingReader : Reader {
 
 // ---- word-parallel synchronous nodes
 //
-// A synchronous node emits one verdict per step, so over a block of up to 64 steps its verdicts
-// are two 64-bit masks, bit t for step t: `yes` (true) and `unk` (unknown); neither: false.
-// Within a block the batch path computes them a word at a time — Kleene AND / XOR in a few word
-// operations, H[lo,hi] with window smears and the last positions before the block — and
-// writes them to the node's byte ring, which every reader (lagging kernels, the reports, step())
-// reads as before.
+// A synchronous node emits one verdict per step, so over a word of up to 64 steps (kWord) its
+// verdicts are two 64-bit masks, bit t for step t: `yes` (true) and `unk` (unknown); neither:
+// false. Within a block the batch path computes them a word at a time — Kleene AND / XOR in a few
+// word operations, H[lo,hi] with window smears and the last positions before the block — and writes
+// them to the node's byte ring, which every reader (lagging kernels, the reports, step()) reads as
+// before.
 struct Masks {
   std::uint64_t yes = 0, unk = 0;
 };
@@ -314,8 +321,8 @@ constexpr std::int64_t last_position(std::uint64_t x, std::int64_t from, std::in
 Masks read_masks(const Reader& r, std::int64_t from, std::int64_t count) {
   const std::int64_t at = from & r.mask;
   const auto* src = reinterpret_cast<const unsigned char*>(r.buf + at);
-  alignas(8) unsigned char copy[kBlock];
-  if (count != kBlock || at + kBlock > r.mask + 1) {  // short, or wrapping round the ring
+  alignas(8) unsigned char copy[kWord];
+  if (count != kWord || at + kWord > r.mask + 1) {  // short, or wrapping round the ring
     std::memset(copy, 0, sizeof copy);
     const std::int64_t first = std::min(count, r.mask + 1 - at);
     std::memcpy(copy, src, static_cast<std::size_t>(first));
@@ -351,15 +358,15 @@ Masks read_masks(const Reader& r, std::int64_t from, std::int64_t count) {
 
 // Emits a synchronous node's verdicts for its next `count` steps (count <= 64) from their masks.
 void push_masks(TNode& n, Masks m, std::int64_t count) {
-  alignas(8) unsigned char bytes[kBlock];
+  alignas(8) unsigned char bytes[kWord];
   for (int c = 0; c < 8; ++c) {
     const std::uint64_t x = kSpread[(m.yes >> (8 * c)) & 255u] | kSpread[(m.unk >> (8 * c)) & 255u]
                                                                      << 1;
     std::memcpy(bytes + 8 * c, &x, 8);
   }
   const std::int64_t at = n.done & n.mask;
-  if (count == kBlock && at + kBlock <= n.mask + 1) {
-    std::memcpy(n.buf + at, bytes, kBlock);
+  if (count == kWord && at + kWord <= n.mask + 1) {
+    std::memcpy(n.buf + at, bytes, kWord);
   } else {
     const std::int64_t first = std::min(count, n.mask + 1 - at);
     std::memcpy(n.buf + at, bytes, static_cast<std::size_t>(first));
@@ -379,14 +386,14 @@ Masks xor_masks(Masks x, Masks y) {
   return {(x.yes ^ y.yes) & ~unk, unk};
 }
 
-// AND / XOR over synchronous operands, steps [base, base + count) at once.
-void and_sync_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base,
-                    std::int64_t count) {
+// AND / XOR over synchronous operands, steps [base, base + count) at once (count <= kWord).
+void and_sync_word(TNode& n, const Reader& a, const Reader& b, std::int64_t base,
+                   std::int64_t count) {
   push_masks(n, and_masks(read_masks(a, base, count), read_masks(b, base, count), low_bits(count)),
              count);
 }
-void xor_sync_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base,
-                    std::int64_t count) {
+void xor_sync_word(TNode& n, const Reader& a, const Reader& b, std::int64_t base,
+                   std::int64_t count) {
   push_masks(n, xor_masks(read_masks(a, base, count), read_masks(b, base, count)), count);
 }
 
@@ -395,7 +402,7 @@ void xor_sync_block(TNode& n, const Reader& a, const Reader& b, std::int64_t bas
 // from + t, from = base - lo; the step is false iff a false child verdict lies in its window
 // [from + t - w, from + t], w = hi - lo — one in this block (smear) or the last one before it
 // (s0, covering the block's first s0 - from + w + 1 steps); else unknown likewise (s1).
-void historically_sync_block(TNode& n, const Reader& c, std::int64_t base, std::int64_t count) {
+void historically_sync_word(TNode& n, const Reader& c, std::int64_t base, std::int64_t count) {
   const std::int64_t from = base - n.lo;
   const Masks m = read_masks(c, from, count);
   const std::uint64_t steps = low_bits(count);
@@ -420,8 +427,8 @@ void historically_sync_block(TNode& n, const Reader& c, std::int64_t base, std::
 //    through the positions without a p-not-true (p's bits shifted up by lo), carrying in
 //    s2_prev >= s1_prev.
 // False iff the same fails for the last q-not-false (s3) and the last p-false (s0); else unknown.
-void since_sync_block(TNode& n, const Reader& p, const Reader& q, std::int64_t base,
-                      std::int64_t count) {
+void since_sync_word(TNode& n, const Reader& p, const Reader& q, std::int64_t base,
+                     std::int64_t count) {
   const std::int64_t from = base - n.lo, w = n.hi - n.lo;
   const Masks pm = read_masks(p, base, count), qm = read_masks(q, from, count);
   const std::uint64_t steps = low_bits(count);
@@ -451,7 +458,11 @@ void since_sync_block(TNode& n, const Reader& p, const Reader& q, std::int64_t b
 // unknown before the block), else true (a false there would have decided it before). The value
 // is stored at `done` whether or not a step is decided (that slot holds a verdict older than any
 // reader looks back), so that only a burst branches.
-void always_sync_block(TNode& n, const Reader& c, std::int64_t base, std::int64_t count) {
+//
+// One word: steps [base, base + count) are the block's [off, off + count), count <= kWord;
+// done_at counts from the block's first step, base - off.
+void always_sync_word(TNode& n, const Reader& c, std::int64_t base, std::int64_t count,
+                      std::int64_t off) {
   const Masks m = read_masks(c, base, count);
   const std::uint64_t no = low_bits(count) & ~(m.yes | m.unk);
   const std::int64_t w = n.hi - n.lo;
@@ -466,12 +477,43 @@ void always_sync_block(TNode& n, const Reader& c, std::int64_t base, std::int64_
                                                                               : kYes);
     for (std::int64_t j = done + 1; j < upto; ++j) n.buf[j & n.mask] = Truth::no;
     done = std::max(done, upto);
-    n.done_at[t] = static_cast<std::int32_t>(done - base);
+    n.done_at[off + t] = static_cast<std::int32_t>(done - (base - off));
   }
   n.done = done;
   n.s0 = last_position(no, base, n.s0);
   n.s1 = last_position(m.unk, base, n.s1);
   n.r0 = base + count;
+}
+
+// The word kernels over a block of up to kBlock steps, one word after the other: f(off, m) for
+// the block's steps [off, off + m). Each word goes on from the state the previous one left, as
+// the next block would.
+template <class F>
+void each_word(std::int64_t count, F&& f) {
+  for (std::int64_t off = 0; off < count; off += kWord) f(off, std::min(kWord, count - off));
+}
+void and_sync_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base,
+                    std::int64_t count) {
+  each_word(count,
+            [&](std::int64_t off, std::int64_t m) { and_sync_word(n, a, b, base + off, m); });
+}
+void xor_sync_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base,
+                    std::int64_t count) {
+  each_word(count,
+            [&](std::int64_t off, std::int64_t m) { xor_sync_word(n, a, b, base + off, m); });
+}
+void historically_sync_block(TNode& n, const Reader& c, std::int64_t base, std::int64_t count) {
+  each_word(count,
+            [&](std::int64_t off, std::int64_t m) { historically_sync_word(n, c, base + off, m); });
+}
+void since_sync_block(TNode& n, const Reader& p, const Reader& q, std::int64_t base,
+                      std::int64_t count) {
+  each_word(count,
+            [&](std::int64_t off, std::int64_t m) { since_sync_word(n, p, q, base + off, m); });
+}
+void always_sync_block(TNode& n, const Reader& c, std::int64_t base, std::int64_t count) {
+  each_word(count,
+            [&](std::int64_t off, std::int64_t m) { always_sync_word(n, c, base + off, m, off); });
 }
 
 // The 8 verdicts at positions [j, j + 8) of a child's ring, as stored (byte i: position j + i).
@@ -559,8 +601,8 @@ void lagging_block(TNode& n, const Reader& a, const Reader& b, std::int64_t base
       n.done_at[t] = static_cast<std::int32_t>(done - base);
     }
   }
-  for (std::int64_t c = first; c < done; c += kBlock) {
-    const std::int64_t m = std::min(kBlock, done - c);
+  for (std::int64_t c = first; c < done; c += kWord) {
+    const std::int64_t m = std::min(kWord, done - c);
     const Masks x = read_masks(a, c, m), y = read_masks(b, c, m);
     push_masks(n, kXor ? xor_masks(x, y) : and_masks(x, y, low_bits(m)), m);
   }
@@ -964,10 +1006,10 @@ struct Monitor::Impl {
   // ---- stage 1: the value layer, one value node after the other over the whole block, as the
   // temporal nodes: vcol holds every value node's samples for the block's steps (and incol the
   // inputs' after staleness), so that each node costs one tight loop, not a dispatch a step.
-  Sample* col(std::uint32_t v) { return vcol.data() + static_cast<std::size_t>(v) * kBlock; }
+  Sample* col(std::uint32_t v) { return vcol.data() + static_cast<std::size_t>(v) * kFront; }
   // An input's samples are its value node's column, or (an input only an enable reads) its own.
   Sample* input_col(std::size_t j) {
-    return input_vnode[j] != kNoVnode ? col(input_vnode[j]) : incol.data() + j * kBlock;
+    return input_vnode[j] != kNoVnode ? col(input_vnode[j]) : incol.data() + j * kFront;
   }
 
   // Row t of the block is rows[t * stride, (t + 1) * stride); a short row's missing inputs are
@@ -1087,7 +1129,24 @@ struct Monitor::Impl {
 
   // Stage 1 for steps [base, base + count): inputs, value layer, atoms, what the test slots take
   // from the value layer; `vals` keeps the last step's values (watchpoint_state and friends).
-  void front_block(const Sample* rows, std::size_t stride, std::int64_t base, std::int64_t count) {
+  // In parts of kFront steps, so that the columns stay small. rows_left: the caller's rows from
+  // `rows` on, this block's and the later ones. A recorded trace streams through once, from
+  // memory, and a part goes straight on to the next (in blocks of 64 the nodes' work came in
+  // between, while the hardware prefetcher fetched the next rows): each part first asks for the
+  // next part's rows, one prefetch a cache line.
+  void front_block(const Sample* rows, std::size_t stride, std::int64_t base, std::int64_t count,
+                   std::int64_t rows_left) {
+    for (std::int64_t from = 0; from < count; from += kFront) {
+      const std::int64_t n = std::min(kFront, count - from);
+      const std::size_t next = static_cast<std::size_t>(from + n) * stride;
+      const std::size_t next_end =
+          static_cast<std::size_t>(std::min(from + n + kFront, rows_left)) * stride;
+      for (std::size_t i = next; i < next_end; i += 64 / sizeof(Sample))
+        __builtin_prefetch(rows + i);
+      front_part(rows + static_cast<std::size_t>(from) * stride, stride, base + from, n);
+    }
+  }
+  void front_part(const Sample* rows, std::size_t stride, std::int64_t base, std::int64_t count) {
     update_inputs(rows, stride, count);
     eval_values(base, count);
     for (std::uint32_t i = 0; i < atom_count; ++i) {
@@ -1420,8 +1479,9 @@ struct Monitor::Impl {
   // advance_until_sync for steps [base, base + count) at once: the operands' verdicts as masks,
   // and while no unknown is in reach the pending steps' shared fate with the value stored at
   // `done` unconditionally (as in always_sync_block), so that only a burst branches.
-  static void until_sync_block(TNode& n, const Reader& p, const Reader& q, std::int64_t base,
-                               std::int64_t count) {
+  // One word of the block, as always_sync_word.
+  static void until_sync_word(TNode& n, const Reader& p, const Reader& q, std::int64_t base,
+                              std::int64_t count, std::int64_t off) {
     const Masks pm = read_masks(p, base, count), qm = read_masks(q, base, count);
     const std::uint64_t unk = pm.unk | qm.unk;
     const std::uint64_t decides = qm.yes | (low_bits(count) & ~(pm.yes | pm.unk));  // q or !p
@@ -1438,8 +1498,15 @@ struct Monitor::Impl {
         for (std::int64_t j = n.done + 1; j < upto; ++j) n.buf[j & n.mask] = v;
         n.done = std::max(n.done, upto);
       }
-      n.done_at[t] = static_cast<std::int32_t>(n.done - base);
+      n.done_at[off + t] = static_cast<std::int32_t>(n.done - (base - off));
     }
+  }
+
+  static void until_sync_block(TNode& n, const Reader& p, const Reader& q, std::int64_t base,
+                               std::int64_t count) {
+    each_word(count, [&](std::int64_t off, std::int64_t m) {
+      until_sync_word(n, p, q, base + off, m, off);
+    });
   }
 
   // H[lo,hi] (O through negated reads) over a child that may lag. r0: next child position to
@@ -1570,7 +1637,7 @@ struct Monitor::Impl {
     for (std::int64_t from = 0; from < count; from += kBlock) {
       const std::int64_t n = std::min(kBlock, count - from);
       const std::int64_t base = k;
-      front_block(rows + static_cast<std::size_t>(from) * stride, stride, base, n);
+      front_block(rows + static_cast<std::size_t>(from) * stride, stride, base, n, count - from);
       k = base + n;
       if (n == 1) {
         advance_block<false, true>(base, 1);
@@ -1701,7 +1768,7 @@ core::Result<Monitor> Monitor::create(const Spec& spec, const fml::CompiledModel
   m.inputs = spec.inputs;
   m.held.assign(spec.inputs.size(), Sample{});
   m.age.assign(spec.inputs.size(), kNever);
-  m.incol.assign(spec.inputs.size() * static_cast<std::size_t>(kBlock), Sample{});
+  m.incol.assign(spec.inputs.size() * static_cast<std::size_t>(kFront), Sample{});
   for (const auto& w : spec.watchpoints) m.watch_vnode.push_back(m.compile_v(w.expr));
   for (const auto& a : spec.actionpoints) {
     const std::uint32_t body = m.compile_v(a.expr);
@@ -1769,7 +1836,7 @@ core::Result<Monitor> Monitor::create(const Spec& spec, const fml::CompiledModel
       m.formulas_bound = true;
     }
   m.vals.assign(m.vnodes.size(), Sample{});
-  m.vcol.assign(m.vnodes.size() * static_cast<std::size_t>(kBlock), Sample{});
+  m.vcol.assign(m.vnodes.size() * static_cast<std::size_t>(kFront), Sample{});
   m.input_vnode.assign(spec.inputs.size(), kNoVnode);
   for (const auto& [input, vnode] : m.signal_vnode) m.input_vnode[input] = vnode;
   for (std::uint32_t i = 0; i < m.vnodes.size(); ++i)

@@ -294,7 +294,7 @@ std::vector<std::size_t> gen_blocks() {
     const int kind = *rc::gen::inRange(0, 3);
     blocks.push_back(kind == 0   ? 1
                      : kind == 1 ? *rc::gen::inRange<std::size_t>(2, 20)
-                                 : *rc::gen::inRange<std::size_t>(60, 150));
+                                 : *rc::gen::inRange<std::size_t>(60, 300));
   }
   return blocks;
 }
@@ -532,20 +532,24 @@ TEST(MonitorSemantics, LaggingConnectivesMatchTheReferenceWhenTheirOperandsCatch
 // the first `short_ones`, then of 64 to 64 + spread - 1, with runs of about 6 and 60 equal
 // samples in turn (a window of 64 steps then often holds no event or one): in blocks of 64
 // (aligned to the words, and off by 3 after the first short block), of 1, 29 and 100, against
-// the reference, step by step as well (or in the given blocks).
+// the reference, step by step as well (or in the given blocks); then again (seed + 7) in blocks
+// of several words — a whole engine block of 256 steps (4 words), 130 and 200 (the last word
+// short), with 3 and 1 between —, in which the kernels go a word at a time.
 void expect_each_matches_the_reference_a_word_at_a_time(std::span<const char* const> formulas,
                                                         std::uint32_t seed, int traces,
                                                         int short_ones, std::uint32_t spread,
                                                         const std::vector<std::size_t>& blocks = {
                                                             64, 64, 3, 64, 64, 1, 29, 100}) {
-  SlowTraces slow(seed);
-  expect_each_matches_the_reference(
-      formulas, traces,
-      [&](int t) {
-        return slow.make(t < short_ones ? t * 40 : 64 + static_cast<int>(slow.next() % spread),
-                         t % 2 == 0 ? 6 : 60);
-      },
-      blocks);
+  for (const bool words : {false, true}) {
+    SlowTraces slow(words ? seed + 7 : seed);
+    expect_each_matches_the_reference(
+        formulas, traces,
+        [&](int t) {
+          return slow.make(t < short_ones ? t * 40 : 64 + static_cast<int>(slow.next() % spread),
+                           t % 2 == 0 ? 6 : 60);
+        },
+        words ? std::vector<std::size_t>{256, 3, 130, 1, 200} : blocks);
+  }
 }
 
 // The lagging kernels' tests: the slowly changing traces in the word-at-a-time tests' blocks
@@ -1047,7 +1051,7 @@ TEST(MonitorMemory, StateDoesNotGrowWithTheTrace) {
     m->step(Row{{i % 7 != 0 ? 1.0 : 0.0, Status::ok}, {i % 13 == 0 ? 1.0 : 0.0, Status::ok}});
   EXPECT_EQ(m->formula_memory_bytes(0), before);
   EXPECT_EQ(m->horizon(0), 150);
-  EXPECT_LT(before, 4096u);
+  EXPECT_LT(before, 8192u);  // a few rings of 2^9 verdicts (256 of them a block's), 4 nodes
 }
 
 }  // namespace
