@@ -676,6 +676,10 @@ struct Monitor::Impl {
   std::uint32_t atom_count = 0;       // tnodes[0, atom_count) are the atoms
   std::vector<std::int32_t> done_at;  // every TNode::done_at, one arena
   std::map<const Expr*, TRef> tmemo;
+  // Every temporal node by what it computes — (op, c0, read0, c1, read1, lo, hi), the operands of
+  // AND / XOR in a fixed order —, so that a subformula written more than once (in one formula or
+  // in several) is one node: its verdicts are a function of its operands' verdicts alone.
+  std::map<std::array<std::int64_t, 7>, std::uint32_t> tnode_of;
 
   std::vector<std::uint32_t> formula_top;
   std::vector<std::uint32_t> formula_read;  // how the top node is read: as is or negated
@@ -881,7 +885,21 @@ struct Monitor::Impl {
           break;
         default: break;
       }
-      out.node = add_t(std::move(n));
+      const bool commutes = n.op == TOp::and_sync || n.op == TOp::xor_sync || n.op == TOp::and_op ||
+                            n.op == TOp::xor_op;
+      if (commutes && std::pair(n.c1, n.read1) < std::pair(n.c0, n.read0)) {
+        std::swap(n.c0, n.c1);
+        std::swap(n.read0, n.read1);
+      }
+      const std::array<std::int64_t, 7> key = {
+          static_cast<std::int64_t>(n.op), n.c0, n.read0, n.c1, n.read1, n.lo, n.hi};
+      const auto known = tnode_of.find(key);
+      if (known != tnode_of.end()) {
+        out.node = known->second;
+      } else {
+        out.node = add_t(std::move(n));
+        tnode_of.emplace(key, out.node);
+      }
     }
     tmemo.emplace(e.get(), out);
     return out;
@@ -924,6 +942,7 @@ struct Monitor::Impl {
     for (std::uint32_t& top : formula_top) top = new_index[top];
     tmemo.clear();
     atom_tnode.clear();
+    tnode_of.clear();
     runs.clear();
     for (std::uint32_t i = 0; i < count; ++i) {
       if (runs.empty() || runs.back().op != tnodes[i].op) runs.push_back({tnodes[i].op, i, i});

@@ -701,6 +701,44 @@ TEST(MonitorSemantics, LaggingSinceMatchesTheReferenceAWordAtATime) {
   expect_lagging_kernels_match_the_reference(formulas, 1230u);
 }
 
+// A subformula written more than once, in one formula or in several, is one node (the same
+// operator over the same operands read the same way, with the same interval; AND / XOR in
+// either order); subformulas that differ in any of these are not. Every formula of the spec
+// against the reference, step by step and in blocks, each formula over the same trace.
+TEST(MonitorSemantics, RepeatedSubformulasAreSharedAndNearMissesAreNot) {
+  const char* formulas[] = {"G[0,3] p && q",
+                            "q && G[0,3] p",
+                            "G[0,4] p && q",
+                            "G[1,3] p && q",
+                            "F[0,3] p && q",
+                            "G[0,3] !p && q",
+                            "G[0,3] p || q",
+                            "(p U[0,3] q) && (q U[0,3] p)",
+                            "(q U[0,3] p) xor (p U[0,3] q)",
+                            "p S[1,2] q",
+                            "q S[1,2] p",
+                            "p xor q",
+                            "q <-> p",
+                            "H[0,2] (p && q) || O[0,2] (q && p)",
+                            "H[0,2] (p && !q) && O[0,2] (!p && q)"};
+  std::string text = "INPUT p, q: bool;\nFTSPEC\n";
+  for (const char* f : formulas) text += fmt::format("  {};\n", f);
+  const Spec spec = parse_ok(text);
+  ASSERT_EQ(spec.formulas.size(), std::size(formulas));
+  SlowTraces slow(1240u);
+  for (int t = 0; t < 8; ++t) {
+    const std::vector<Row> trace =
+        slow.make(t == 0 ? 0 : 20 + static_cast<int>(slow.next() % 300), t % 2 == 0 ? 6 : 60);
+    const auto engine = run_engine(spec, trace);
+    const auto batch = run_engine(spec, trace, {256, 3, 64, 1, 100});
+    for (std::size_t f = 0; f < spec.formulas.size(); ++f) {
+      const auto reference = run_reference(spec.formulas[f], trace);
+      ASSERT_EQ(engine[f], reference) << formulas[f] << " trace " << t;
+      ASSERT_EQ(batch[f], reference) << formulas[f] << " trace " << t << " (blocks)";
+    }
+  }
+}
+
 TEST(MonitorSemantics, FutureVerdictsComeAsSoonAsDecided) {
   const Spec spec = parse_ok("INPUT p: bool;\nFTSPEC g: G[0,5] p; f: F[0,5] p;\n");
   std::vector<Row> trace(8, Row{{1, Status::ok}});
