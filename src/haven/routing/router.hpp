@@ -32,8 +32,9 @@
 //   (`RouteStatus::goal_blocked`), never a landing inside a keep-out.
 // - Warm routers: what a router keeps between queries (facts about vertex-to-vertex segments, the
 //   vertices' distances to a goal asked for before, and for a goal that a query found no path to,
-//   the vertices connected to it) changes no answer, only the work: a later query to a goal in a
-//   small pocket of the keep-outs answers no_path from the start's segments alone (searches() 0).
+//   the vertices connected to it) changes no answer, only the work: with the bitangent matrix, a
+//   later query to a goal in a small pocket of the keep-outs answers no_path from the start's
+//   segments alone (searches() 0).
 // - Deterministic: ties broken by vertex index; the same input gives the same routes.
 // - No I/O, no clock; `route` is const and may run concurrently on one Router.
 #include <cstddef>
