@@ -188,13 +188,14 @@ std::vector<MemberOutcome> member_outcomes(const fml::CompiledModel& model, cons
                                            const AmbiguityGroup& group, const State& state) {
   const auto applied = applied_recoveries(model, state);
   const auto base = bad_only(model, health);
+  const std::size_t mode = mode_of(model, state);
   std::vector<MemberOutcome> out;
   out.reserve(group.faults.size());
   for (std::size_t f : group.faults) {
     if (f >= base.size()) continue;
     auto present = base;
     present.set(f);
-    out.push_back({f, capabilities_for(model, present, applied, mode_of(model, state))});
+    out.push_back({f, capabilities_for(model, present, applied, mode)});
     out.back().caps.assumed_faults = core::Bitset();
   }
   return out;
@@ -205,11 +206,6 @@ bool impacts_differ(const AmbiguityGroup& group, const std::vector<MemberOutcome
   for (const auto& o : outcomes)
     if (!(o.caps == outcomes.front().caps)) return true;
   return false;
-}
-
-bool impacts_differ(const fml::CompiledModel& model, const Health& health,
-                    const AmbiguityGroup& group, const State& state) {
-  return impacts_differ(group, member_outcomes(model, health, group, state));
 }
 
 std::size_t worst_member(const AmbiguityGroup& group, const std::vector<MemberOutcome>& outcomes) {
@@ -224,11 +220,6 @@ std::size_t worst_member(const AmbiguityGroup& group, const std::vector<MemberOu
     }
   }
   return worst;
-}
-
-std::size_t worst_member(const fml::CompiledModel& model, const Health& health,
-                         const AmbiguityGroup& group, const State& state) {
-  return worst_member(group, member_outcomes(model, health, group, state));
 }
 
 Health resolve(const Health& health, std::size_t group_index, std::size_t member) {

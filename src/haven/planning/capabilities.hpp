@@ -74,14 +74,10 @@ std::vector<MemberOutcome> member_outcomes(const fml::CompiledModel& model, cons
 // Whether the members of a group leave the aircraft with different capabilities (then active
 // diagnosis is worth flying).
 bool impacts_differ(const AmbiguityGroup& group, const std::vector<MemberOutcome>& outcomes);
-bool impacts_differ(const fml::CompiledModel& model, const Health& health,
-                    const AmbiguityGroup& group, const State& state);
 
 // The member whose capabilities are worst (most functions lost, then tightest altitude floor,
 // then lowest index): the outcome an AD step is planned for.
 std::size_t worst_member(const AmbiguityGroup& group, const std::vector<MemberOutcome>& outcomes);
-std::size_t worst_member(const fml::CompiledModel& model, const Health& health,
-                         const AmbiguityGroup& group, const State& state);
 
 // The health after the procedure resolved `group` to `member`: member BAD, the others GOOD,
 // the group removed.

@@ -110,8 +110,10 @@ TEST(Capabilities, AmbiguityIsTheWorstCaseOverItsMembers) {
   EXPECT_FALSE(caps.has(c.model.function_index("gps_altitude")));
   EXPECT_FALSE(caps.has(c.model.function_index("altitude")));  // every member assumed at once
   EXPECT_DOUBLE_EQ(caps.min_of("alt_agl_m"), 9.144);
-  EXPECT_TRUE(impacts_differ(c.model, c.health, c.health.groups[0], c.state));
-  EXPECT_EQ(worst_member(c.model, c.health, c.health.groups[0], c.state), Ids::lidar);
+  const auto& group = c.health.groups[0];
+  const auto outcomes = member_outcomes(c.model, c.health, group, c.state);
+  EXPECT_TRUE(impacts_differ(group, outcomes));
+  EXPECT_EQ(worst_member(group, outcomes), Ids::lidar);
 }
 
 TEST(Capabilities, RecoveryRestoresItsFunctionsAndLiftsTheImpact) {
