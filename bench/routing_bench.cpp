@@ -237,14 +237,7 @@ BENCHMARK(BM_RouterQueryCold)
     ->Args({1000, 0})
     ->Args({1000, 2})
     ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RouterNoPath)
-    ->Args({10, 0})
-    ->Args({10, 1})
-    ->Args({100, 0})
-    ->Args({100, 1})
-    ->Args({1000, 0})
-    ->Args({1000, 1})
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RouterNoPath)->ArgsProduct({{10, 100, 1000}, {0, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OmplRrtStar)
     ->Args({10, 100})
     ->Args({100, 100})

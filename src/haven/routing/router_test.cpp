@@ -447,6 +447,23 @@ bool same_points(const std::vector<Route>& a, const std::vector<Route>& b) {
   return true;
 }
 
+// A random point of [lo, hi)^2 in steps of 1 / per_unit that no grown keep-out of the router
+// holds strictly inside and its grown inclusion covers; nullopt after 30 tries.
+std::optional<Point> random_free_point(const Router& router, int lo, int hi, int per_unit) {
+  const auto& inclusion = router.grown_inclusion();
+  auto blocked = [&](const Point& p) {
+    for (const Polygon& poly : router.grown_keep_outs())
+      if (!poly.outer().empty() && bg::within(p, poly)) return true;
+    return inclusion && !bg::covered_by(p, *inclusion);
+  };
+  for (int attempt = 0; attempt < 30; ++attempt) {
+    const Point p(*rc::gen::inRange(lo * per_unit, hi * per_unit) / static_cast<double>(per_unit),
+                  *rc::gen::inRange(lo * per_unit, hi * per_unit) / static_cast<double>(per_unit));
+    if (!blocked(p)) return p;
+  }
+  return std::nullopt;
+}
+
 RC_GTEST_PROP(Router, MatchesTheBruteForceShortestPathOnRandomScenes, ()) {
   Scene scene;
   const int n = *rc::gen::inRange(1, 4);
@@ -473,19 +490,8 @@ RC_GTEST_PROP(Router, MatchesTheBruteForceShortestPathOnRandomScenes, ()) {
   const Router& router = *built;
   const auto& grown = router.grown_keep_outs();
   const auto& inclusion = router.grown_inclusion();
-  auto blocked = [&](const Point& p) {
-    for (const Polygon& poly : grown)
-      if (!poly.outer().empty() && bg::within(p, poly)) return true;
-    return inclusion && !bg::covered_by(p, *inclusion);
-  };
   // Free start and goal (the blocked cases have their own tests).
-  auto free_point = [&]() -> std::optional<Point> {
-    for (int attempt = 0; attempt < 30; ++attempt) {
-      const Point p(*rc::gen::inRange(-10, 110), *rc::gen::inRange(-10, 110));
-      if (!blocked(p)) return p;
-    }
-    return std::nullopt;
-  };
+  auto free_point = [&] { return random_free_point(router, -10, 110, 1); };
   const auto s_free = free_point();
   const auto g_free = free_point();
   if (!s_free || !g_free) return;
@@ -558,19 +564,7 @@ RC_GTEST_PROP(Router, WhatANoPathQueryTeachesNeverChangesAnAnswer, ()) {
   auto warm = Router::build(scene, options);
   RC_ASSERT(warm.has_value());
   const auto& grown = warm->grown_keep_outs();
-  auto blocked = [&](const Point& p) {
-    for (const Polygon& poly : grown)
-      if (!poly.outer().empty() && bg::within(p, poly)) return true;
-    return false;
-  };
-  auto free_point = [&](int lo, int hi) -> std::optional<Point> {
-    for (int attempt = 0; attempt < 30; ++attempt) {
-      const Point p(*rc::gen::inRange(lo * 10, hi * 10) / 10.0,
-                    *rc::gen::inRange(lo * 10, hi * 10) / 10.0);
-      if (!blocked(p)) return p;
-    }
-    return std::nullopt;
-  };
+  auto free_point = [&](int lo, int hi) { return random_free_point(*warm, lo, hi, 10); };
   const auto goal = *rc::gen::arbitrary<bool>() ? free_point(40, 60) : free_point(-10, 110);
   RC_PRE(goal.has_value());
   int unsearched = 0;
