@@ -122,6 +122,15 @@ struct SegmentEnergy {
   double event_t_s = 0;              // seconds after the segment start
 };
 
+// The pessimistic corner of one segment, as `fly` computes it.
+struct PessimisticSegment {
+  double duration_s = 0;
+  double soc_pessimistic = 1;        // at the end
+  std::optional<std::string> event;  // the pessimistic run's, worded as `fly` words it
+  double event_t_s = 0;
+  bool completed = true;  // false: the run stopped where the pack cannot deliver the power
+};
+
 class EnergyModel {
  public:
   virtual ~EnergyModel() = default;
@@ -133,11 +142,27 @@ class EnergyModel {
   // the SoC fraction a straight flight of `distance_m` at no more than `max_speed_mps` needs
   // at least, in the pessimistic corner. Must never exceed what `fly` would use.
   virtual double min_soc_for_distance(double distance_m, double max_speed_mps) const = 0;
-  // The pessimistic state of charge after hovering `hover_s` from `start`: what `fly` gives
-  // there, for the landing's hover allowance, which reads nothing else (a model may then skip
-  // its nominal run).
-  virtual double hover_soc_pessimistic(const Battery& start, double hover_s) const {
-    return fly(start, 0, 0, 0, 0, hover_s).end.soc_pessimistic;
+  // `fly`'s pessimistic corner alone: its duration_s and end.soc_pessimistic, bit for bit, for
+  // the reads that need nothing else (the landing's hover allowance, best mode's exact margin
+  // of a candidate before its checks), so that a model may skip its nominal run. A model that
+  // does not split its runs (this default) leaves `event` empty.
+  virtual PessimisticSegment fly_pessimistic(const Battery& start, double horizontal_m,
+                                             double speed_mps, double climb_m,
+                                             double vertical_rate_mps, double hover_s) const {
+    const auto e = fly(start, horizontal_m, speed_mps, climb_m, vertical_rate_mps, hover_s);
+    PessimisticSegment p;
+    p.duration_s = e.duration_s;
+    p.soc_pessimistic = e.end.soc_pessimistic;
+    return p;
+  }
+  // `fly` when its pessimistic half is known: `pessimistic` is fly_pessimistic's answer for the
+  // same start and segment. The same answer as `fly`, bit for bit; a model that splits its runs
+  // then runs only the nominal one (this default runs both).
+  virtual SegmentEnergy fly_with(const Battery& start, double horizontal_m, double speed_mps,
+                                 double climb_m, double vertical_rate_mps, double hover_s,
+                                 const PessimisticSegment& pessimistic) const {
+    (void)pessimistic;
+    return fly(start, horizontal_m, speed_mps, climb_m, vertical_rate_mps, hover_s);
   }
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -129,22 +130,40 @@ std::optional<Rejection> is_safe(const Context& ctx, const Node& node, const Leg
   return check_leg(ctx, {node.caps, node.exempt_volumes, node.state.t_s}, leg, flags);
 }
 
-std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const Node& node,
-                                                     const Outcome& outcome,
-                                                     std::string_view schema,
-                                                     ClimbOutMemo* climb_out) {
-  Prediction pred;
+namespace {
+
+// Where a flight stands: what every leg moves on.
+struct Flight {
+  Position position;
+  double t_s = 0;
+  double ground_speed_mps = 0;
+  Battery battery;
+};
+
+// The one flight of an outcome's actions behind predict_forward (kFull: every check, both
+// battery runs, the steps) and pessimistic_end (only the legs' geometry and the pessimistic
+// run): the same legs in the same order from the same numbers, so both reach the same time and
+// pessimistic charge. `Out` is Prediction (kFull) or Flight.
+template <bool kFull, class Out>
+std::expected<Out, Rejection> fly_outcome(
+    const Context& ctx, const Node& node, const Outcome& outcome, std::string_view schema,
+    std::conditional_t<kFull, ClimbOutMemo*, const ClimbOutMemo*> climb_out,
+    std::conditional_t<kFull, const PessimisticTape*, PessimisticTape*> tape) {
+  Out out;
+  std::size_t replayed = 0;  // kFull: the tape's entries used so far
+  Flight f{node.state.position, node.state.t_s, node.state.ground_speed_mps, node.battery};
   // X' is the node with what the actions change; its capabilities are the search's to compute
   // (for a node it expands), and its health is only needed when the plan goes on: neither is
   // copied here. During the prediction the capabilities and exempt volumes are the node's.
-  pred.node = node.successor_base();
-  Node& x = pred.node;
+  if constexpr (kFull) {
+    out.node = node.successor_base();
+    // A step per action and one more for a climb out (likewise the positions flown).
+    out.steps.reserve(outcome.actions.size() + 1);
+    out.polyline.reserve(outcome.actions.size() + 2);
+    out.polyline.push_back(node.state.position);
+  }
   const Capabilities& caps = node.caps;
-  auto leg_context = [&] { return LegContext{caps, node.exempt_volumes, x.state.t_s}; };
-  // A step per action and one more for a climb out (likewise the positions flown).
-  pred.steps.reserve(outcome.actions.size() + 1);
-  pred.polyline.reserve(outcome.actions.size() + 2);
-  pred.polyline.push_back(node.state.position);
+  auto leg_context = [&] { return LegContext{caps, node.exempt_volumes, f.t_s}; };
   bool first_leg = true;
   const bool escaping = node.root && !node.exempt_volumes.empty();
 
@@ -158,49 +177,83 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
                     where, t0 + e.duration_s);
     return std::nullopt;
   };
-  auto push_step = [&](StepKind kind, const Action& a, double speed) {
-    Step s;
-    s.kind = kind;
-    s.schema = std::string(schema);
-    s.label = a.label;
-    s.position = x.state.position;
-    s.speed_mps = speed;
-    s.t_s = x.state.t_s;
-    s.alt_agl_m = agl_m(ctx.airspace, x.state.position);
-    s.soc_fraction = x.battery.soc_nominal;
-    s.soc_pessimistic = x.battery.soc_pessimistic;
-    s.emergency = outcome.emergency;
-    s.survey = a.survey;
-    pred.steps.push_back(std::move(s));
+  // The battery over one segment: both runs with their checks (kFull), else the pessimistic
+  // charge alone. Moves f.battery; returns the model's duration of the segment.
+  auto drain = [&](double dh, double v_h, double dz, double v_z, double hover_after_s,
+                   const Position& where) -> std::expected<double, Rejection> {
+    auto inputs = [&] {
+      return std::array<double, 6>{f.battery.soc_pessimistic, dh, v_h, dz, v_z, hover_after_s};
+    };
+    if constexpr (kFull) {
+      const PessimisticLeg* known = tape && replayed < tape->size() ? &(*tape)[replayed] : nullptr;
+      if (known && known->inputs == inputs())
+        ++replayed;
+      else
+        known = nullptr;
+      const auto e =
+          known ? ctx.energy.fly_with(f.battery, dh, v_h, dz, v_z, hover_after_s, known->energy)
+                : ctx.energy.fly(f.battery, dh, v_h, dz, v_z, hover_after_s);
+      if (auto r = energy_check(e, where, f.t_s)) return std::unexpected(*r);
+      f.battery = e.end;
+      return e.duration_s;
+    } else {
+      (void)where;
+      auto e = ctx.energy.fly_pessimistic(f.battery, dh, v_h, dz, v_z, hover_after_s);
+      f.battery.soc_pessimistic = e.soc_pessimistic;
+      const double duration_s = e.duration_s;
+      if (tape) tape->push_back({inputs(), std::move(e)});
+      return duration_s;
+    }
   };
-  // Flies a straight segment (with the checks) and moves the state to its end.
+  auto push_step = [&](StepKind kind, const Action& a, double speed) {
+    if constexpr (kFull) {
+      Step s;
+      s.kind = kind;
+      s.schema = std::string(schema);
+      s.label = a.label;
+      s.position = f.position;
+      s.speed_mps = speed;
+      s.t_s = f.t_s;
+      s.alt_agl_m = agl_m(ctx.airspace, f.position);
+      s.soc_fraction = f.battery.soc_nominal;
+      s.soc_pessimistic = f.battery.soc_pessimistic;
+      s.emergency = outcome.emergency;
+      s.survey = a.survey;
+      out.steps.push_back(std::move(s));
+    } else {
+      (void)kind, (void)a, (void)speed, (void)schema;
+    }
+  };
+  // Flies a straight segment (with the checks) and moves the flight to its end.
   auto fly = [&](const Position& to, double speed_req, LegFlags flags,
                  double hover_after_s) -> std::optional<Rejection> {
-    const Position from = x.state.position;
-    if (!finite(to)) return reject("invalid", "non-finite target", from, x.state.t_s);
+    const Position from = f.position;
+    if (!finite(to)) return reject("invalid", "non-finite target", from, f.t_s);
     const double dh = std::hypot(to.east_m - from.east_m, to.north_m - from.north_m);
     const double dz = to.alt_amsl_m - from.alt_amsl_m;
     const double v = effective_speed_mps(ctx, caps, speed_req);
     const double vz = dz >= 0 ? effective_climb_mps(ctx, caps) : effective_descent_mps(ctx, caps);
-    if (dh > 1e-9 && !(v > 0))
-      return reject("speed", "no positive speed is allowed", from, x.state.t_s);
+    if (dh > 1e-9 && !(v > 0)) return reject("speed", "no positive speed is allowed", from, f.t_s);
     if (std::abs(dz) > 1e-9 && !(vz > 0))
-      return reject("climb", "no vertical rate is allowed", from, x.state.t_s);
+      return reject("climb", "no vertical rate is allowed", from, f.t_s);
     const double t_h = dh > 1e-9 ? dh / v : 0;
     const double t_v = std::abs(dz) > 1e-9 ? std::abs(dz) / vz : 0;
     const double dur = std::max(t_h, t_v);
     // Horizontal speed is what is left when the climb dominates (limits hold on both axes).
     const double v_h = dur > 0 ? dh / dur : 0;
     const double v_z = dur > 0 ? std::abs(dz) / dur : 0;
-    Leg leg{from, to, x.state.t_s, x.state.t_s + dur};
-    if (auto r = check_leg(ctx, leg_context(), leg, flags)) return r;
-    const auto e = ctx.energy.fly(x.battery, dh, v_h, dz, v_z, hover_after_s);
-    if (auto r = energy_check(e, to, x.state.t_s)) return r;
-    x.state.position = to;
-    x.state.t_s += e.duration_s > dur ? e.duration_s : dur + hover_after_s;
-    x.state.ground_speed_mps = v_h;
-    x.battery = e.end;
-    pred.polyline.push_back(to);
+    if constexpr (kFull) {
+      Leg leg{from, to, f.t_s, f.t_s + dur};
+      if (auto r = check_leg(ctx, leg_context(), leg, flags)) return r;
+    } else {
+      (void)flags, (void)leg_context;
+    }
+    const auto e_duration_s = drain(dh, v_h, dz, v_z, hover_after_s, to);
+    if (!e_duration_s) return e_duration_s.error();
+    f.position = to;
+    f.t_s += *e_duration_s > dur ? *e_duration_s : dur + hover_after_s;
+    f.ground_speed_mps = v_h;
+    if constexpr (kFull) out.polyline.push_back(to);
     return std::nullopt;
   };
 
@@ -213,9 +266,9 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
         // the shortest way, straight up to the floor; then every leg obeys every check.
         if (first_leg) {
           const double floor = floor_agl_m(ctx, caps);
-          const double here_agl = agl_m(ctx.airspace, x.state.position);
+          const double here_agl = agl_m(ctx.airspace, f.position);
           if (std::isfinite(floor) && here_agl < floor - 1e-6) {
-            Position up = x.state.position;
+            Position up = f.position;
             up.alt_amsl_m += floor - here_agl + 0.5;
             LegFlags climb{outcome.emergency, true, escaping, false};
             auto* memo = climb_out ? &climb_out->by_emergency[outcome.emergency ? 1 : 0] : nullptr;
@@ -223,115 +276,147 @@ std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const N
               if ((*memo)->rejection) return std::unexpected(*(*memo)->rejection);
               // Only what `fly` changes: the node's own fields (mode, tags, …) stay this
               // candidate's.
-              x.state.position = (*memo)->position;
-              x.state.t_s = (*memo)->t_s;
-              x.state.ground_speed_mps = (*memo)->ground_speed_mps;
-              x.battery = (*memo)->battery;
-              pred.polyline.push_back(x.state.position);
+              f = {(*memo)->position, (*memo)->t_s, (*memo)->ground_speed_mps, (*memo)->battery};
+              if constexpr (kFull) out.polyline.push_back(f.position);
             } else {
               auto r = fly(up, 0, climb, 0);
-              if (memo) {
-                memo->emplace();
-                (*memo)->rejection = r;
-                (*memo)->position = x.state.position;
-                (*memo)->t_s = x.state.t_s;
-                (*memo)->ground_speed_mps = x.state.ground_speed_mps;
-                (*memo)->battery = x.battery;
+              // The memo holds a checked climb: only the full prediction fills it.
+              if constexpr (kFull) {
+                if (memo) {
+                  memo->emplace();
+                  (*memo)->rejection = r;
+                  (*memo)->position = f.position;
+                  (*memo)->t_s = f.t_s;
+                  (*memo)->ground_speed_mps = f.ground_speed_mps;
+                  (*memo)->battery = f.battery;
+                }
               }
               if (r) return std::unexpected(*r);
             }
-            Action out;
-            out.kind = ActionKind::climb_to;
-            out.label = "climb_out";
-            push_step(StepKind::go_to, out, 0);
+            Action climb_out_action;
+            climb_out_action.kind = ActionKind::climb_to;
+            climb_out_action.label = "climb_out";
+            push_step(StepKind::go_to, climb_out_action, 0);
             // A start inside a foreign volume still leaves it on the next leg; the floor
             // holds again.
             flags.lift_floor = false;
           }
         }
         if (auto r = fly(a.target, a.speed_mps, flags, 0)) return std::unexpected(*r);
-        push_step(StepKind::go_to, a, x.state.ground_speed_mps);
+        push_step(StepKind::go_to, a, f.ground_speed_mps);
         first_leg = false;
         break;
       }
       case ActionKind::maneuver: {
         // Climb by climb_m, hold, come back (the executive flies it at the current spot).
-        const Position start = x.state.position;
+        const Position start = f.position;
         Position top = start;
         top.alt_amsl_m += a.climb_m;
         const double vz = effective_climb_mps(ctx, caps);
         const double vd = effective_descent_mps(ctx, caps);
         if (a.climb_m > 0 && !(vz > 0 && vd > 0))
-          return std::unexpected(reject("climb", "the maneuver needs a climb", start, x.state.t_s));
+          return std::unexpected(reject("climb", "the maneuver needs a climb", start, f.t_s));
         const double t_up = a.climb_m > 0 ? a.climb_m / vz : 0;
         const double t_down = a.climb_m > 0 ? a.climb_m / vd : 0;
         const double hold = std::max(a.hold_s, a.duration_s - t_up - t_down);
-        Leg up{start, top, x.state.t_s, x.state.t_s + t_up + hold};
-        // A vertical climb never brings the aircraft nearer the ground: the floor is not
-        // applied, terrain clearance and the ceiling are.
-        LegFlags mflags{outcome.emergency, true, false, false};
-        if (auto r = check_leg(ctx, leg_context(), up, mflags)) return std::unexpected(*r);
-        const auto e1 = ctx.energy.fly(x.battery, 0, 0, a.climb_m, a.climb_m > 0 ? vz : 0, hold);
-        if (auto r = energy_check(e1, top, x.state.t_s)) return std::unexpected(*r);
-        const auto e2 = ctx.energy.fly(e1.end, 0, 0, -a.climb_m, a.climb_m > 0 ? vd : 0, 0);
-        if (auto r = energy_check(e2, start, x.state.t_s + t_up + hold)) return std::unexpected(*r);
-        x.battery = e2.end;
-        x.state.t_s += t_up + hold + t_down;
-        x.state.ground_speed_mps = 0;
+        if constexpr (kFull) {
+          Leg up{start, top, f.t_s, f.t_s + t_up + hold};
+          // A vertical climb never brings the aircraft nearer the ground: the floor is not
+          // applied, terrain clearance and the ceiling are.
+          LegFlags mflags{outcome.emergency, true, false, false};
+          if (auto r = check_leg(ctx, leg_context(), up, mflags)) return std::unexpected(*r);
+        }
+        const double t0_s = f.t_s;
+        if (auto e1 = drain(0, 0, a.climb_m, a.climb_m > 0 ? vz : 0, hold, top); !e1)
+          return std::unexpected(e1.error());
+        f.t_s = t0_s + t_up + hold;  // the descent's events are timed from the top
+        if (auto e2 = drain(0, 0, -a.climb_m, a.climb_m > 0 ? vd : 0, 0, start); !e2)
+          return std::unexpected(e2.error());
+        f.t_s = t0_s + (t_up + hold + t_down);
+        f.ground_speed_mps = 0;
         push_step(StepKind::maneuver, a, 0);
-        pred.steps.back().maneuver_climb_m = a.climb_m;
+        if constexpr (kFull) out.steps.back().maneuver_climb_m = a.climb_m;
         first_leg = false;
         break;
       }
-      case ActionKind::reconfigure:
-        push_step(StepKind::reconfigure, a, x.state.ground_speed_mps);
-        break;
+      case ActionKind::reconfigure: push_step(StepKind::reconfigure, a, f.ground_speed_mps); break;
       case ActionKind::land: {
         // Hover allowance for a missed approach first, then the descent to the ground. Landing
         // where the aircraft is (LI) has no approach to miss, so no allowance.
-        Position ground = x.state.position;
+        Position ground = f.position;
         ground.alt_amsl_m = ctx.airspace.terrain_amsl_m(ground.east_m, ground.north_m);
         if (!std::isfinite(ground.alt_amsl_m))
-          return std::unexpected(reject("terrain", "no terrain height at the landing spot",
-                                        x.state.position, x.state.t_s));
+          return std::unexpected(
+              reject("terrain", "no terrain height at the landing spot", f.position, f.t_s));
         LegFlags lflags{outcome.emergency, true, escaping && first_leg, true};
-        const double hover =
-            outcome.terminal == Terminal::land_now ? 0.0 : ctx.limits.landing_hover_s;
         if (auto r = fly(ground, 0, lflags, 0)) return std::unexpected(*r);
-        const double touchdown_soc = ctx.energy.hover_soc_pessimistic(x.battery, hover);
-        if (touchdown_soc < ctx.limits.soc_landing_reserve - 1e-12)
-          return std::unexpected(reject(
-              "landing_reserve",
-              fmt::format("pessimistic state of charge {:.3f} at touchdown (with {:.0f} s hover "
-                          "allowance) below the landing reserve {:.3f}",
-                          touchdown_soc, hover, ctx.limits.soc_landing_reserve),
-              ground, x.state.t_s));
-        x.state.ground_speed_mps = 0;
+        if constexpr (kFull) {
+          const double hover =
+              outcome.terminal == Terminal::land_now ? 0.0 : ctx.limits.landing_hover_s;
+          const double touchdown_soc =
+              ctx.energy.fly_pessimistic(f.battery, 0, 0, 0, 0, hover).soc_pessimistic;
+          if (touchdown_soc < ctx.limits.soc_landing_reserve - 1e-12)
+            return std::unexpected(
+                reject("landing_reserve",
+                       fmt::format("pessimistic state of charge {:.3f} at touchdown (with {:.0f} s "
+                                   "hover allowance) below the landing reserve {:.3f}",
+                                   touchdown_soc, hover, ctx.limits.soc_landing_reserve),
+                       ground, f.t_s));
+        }
+        f.ground_speed_mps = 0;
         push_step(StepKind::land, a, 0);
         first_leg = false;
         break;
       }
       case ActionKind::deploy:
-        x.state.ground_speed_mps = 0;
+        f.ground_speed_mps = 0;
         push_step(StepKind::deploy, a, 0);
         break;
     }
   }
-  x.root = false;
-  x.exempt_volumes.clear();  // only the first leg out of a start inside a volume is exempt
-  x.below_floor = false;
-  x.next = outcome.next;
-  x.severity += outcome.severity;
-  x.goals_lost += outcome.goals_lost;
-  x.depth += 1;
-  if (!outcome.terminal) x.health = outcome.health ? *outcome.health : node.health;
-  for (const auto& r : outcome.add_recoveries) x.state.recoveries_used.push_back(r);
-  if (outcome.mode) x.state.mode = *outcome.mode;
-  if (outcome.procedure) x.state.procedures_flown[*outcome.procedure] += 1;
-  if (outcome.ad_place) x.ad_places.push_back(*outcome.ad_place);
-  if (outcome.tags_here) x.state.tags_here = *outcome.tags_here;
-  x.state.soc_fraction = x.battery.soc_nominal;
-  return pred;
+  if constexpr (!kFull) {
+    out = f;
+  } else {
+    Node& x = out.node;
+    x.state.position = f.position;
+    x.state.t_s = f.t_s;
+    x.state.ground_speed_mps = f.ground_speed_mps;
+    x.battery = f.battery;
+    x.root = false;
+    x.exempt_volumes.clear();  // only the first leg out of a start inside a volume is exempt
+    x.below_floor = false;
+    x.next = outcome.next;
+    x.severity += outcome.severity;
+    x.goals_lost += outcome.goals_lost;
+    x.depth += 1;
+    if (!outcome.terminal) x.health = outcome.health ? *outcome.health : node.health;
+    for (const auto& r : outcome.add_recoveries) x.state.recoveries_used.push_back(r);
+    if (outcome.mode) x.state.mode = *outcome.mode;
+    if (outcome.procedure) x.state.procedures_flown[*outcome.procedure] += 1;
+    if (outcome.ad_place) x.ad_places.push_back(*outcome.ad_place);
+    if (outcome.tags_here) x.state.tags_here = *outcome.tags_here;
+    x.state.soc_fraction = x.battery.soc_nominal;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const Node& node,
+                                                     const Outcome& outcome,
+                                                     std::string_view schema,
+                                                     ClimbOutMemo* climb_out,
+                                                     const PessimisticTape* tape) {
+  return fly_outcome<true, Prediction>(ctx, node, outcome, schema, climb_out, tape);
+}
+
+std::optional<FlightEnd> pessimistic_end(const Context& ctx, const Node& node,
+                                         const Outcome& outcome, const ClimbOutMemo* climb_out,
+                                         PessimisticTape* tape) {
+  if (tape) tape->clear();
+  auto end = fly_outcome<false, Flight>(ctx, node, outcome, {}, climb_out, tape);
+  if (!end) return std::nullopt;
+  return FlightEnd{end->t_s, end->battery.soc_pessimistic};
 }
 
 }  // namespace haven::planning

@@ -6,6 +6,7 @@
 //     obstacles, others' volumes in their windows, the own volume unless emergency, fence
 //     crossings and the functions they need, speed and climb limits, SoC reserves.
 // The first failed check is returned as a Rejection naming the check, the place and the time.
+#include <array>
 #include <expected>
 #include <optional>
 #include <vector>
@@ -37,10 +38,37 @@ struct ClimbOutMemo {
   std::optional<ClimbOut> by_emergency[2];
 };
 
+// The pessimistic halves of a candidate's segments in flight order, each with what it was
+// flown from: pessimistic_end records them, and predict_forward of the same candidate replays
+// them (EnergyModel::fly_with) instead of running them again. A segment whose start or inputs
+// differ from the next entry's is flown afresh.
+struct PessimisticLeg {
+  std::array<double, 6> inputs{};  // start charge, horizontal, speed, climb, rate, hover
+  PessimisticSegment energy;
+};
+using PessimisticTape = std::vector<PessimisticLeg>;
+
 std::expected<Prediction, Rejection> predict_forward(const Context& ctx, const Node& node,
                                                      const Outcome& outcome,
                                                      std::string_view schema,
-                                                     ClimbOutMemo* climb_out = nullptr);
+                                                     ClimbOutMemo* climb_out = nullptr,
+                                                     const PessimisticTape* tape = nullptr);
+
+// Where predict_forward's prediction of `outcome` ends, its time and pessimistic charge, bit for
+// bit whenever that prediction passes — from the legs' geometry and the pessimistic battery run
+// alone, without checks, steps or the nominal run (best mode's exact figures of a candidate
+// before its full prediction; the energy margin and duration of the plan order read nothing
+// else). Of the climb-out memo only what the full prediction kept is read. `tape` (optional)
+// receives the segments' pessimistic halves. nullopt when the outcome cannot be flown at all; a
+// value says nothing about the checks.
+struct FlightEnd {
+  double t_s = 0;
+  double soc_pessimistic = 0;
+};
+std::optional<FlightEnd> pessimistic_end(const Context& ctx, const Node& node,
+                                         const Outcome& outcome,
+                                         const ClimbOutMemo* climb_out = nullptr,
+                                         PessimisticTape* tape = nullptr);
 
 // Whether one straight leg flown by the node's aircraft is safe. `emergency` lifts the own
 // volume; `lift_floor` the height floor (a climb out, a maneuver, the final descent — terrain

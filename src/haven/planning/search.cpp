@@ -168,22 +168,29 @@ class Search {
   // the rest: they fly at least their horizontal length at no more than their commanded speed,
   // so the energy margin is at most the charge minus what EnergyModel::min_soc_for_distance says
   // that distance needs (it never exceeds what `fly` uses, and adds up over legs), and the time
-  // at least length / speed. A candidate at the same place in the order is skipped too: only a
-  // strictly better plan replaces the best one.
-  bool hopeless(const Node& node, Terminal terminal, int severity, const Outcome* outcome) {
+  // at least length / speed. Where that bound leaves it open, the candidate's exact margin and
+  // time decide: its flight in the pessimistic corner alone (`pessimistic_end`, without the
+  // checks and the nominal run, a fraction of the full prediction) ends where the full
+  // prediction would, whenever that one passes. A candidate at the same place in the order is
+  // skipped too: only a strictly better plan replaces the best one.
+  bool hopeless(const Node& node, Terminal terminal, int severity, const Outcome* outcome,
+                const ClimbOutMemo* climb_out = nullptr) {
     if (!skip_hopeless_ || fallback_) return false;
+    Exact exact;  // computed at most once, by the first comparison that needs it
     // Against the newest unchecked incumbent first: with finite figures the bound is the plan
     // order, so what it cannot prune no worse plan prunes either.
     if (!pending_.empty()) {
       if (finite_figures(pending_.back().plan) &&
-          !hopeless(node, terminal, severity, outcome, pending_.back().plan))
+          !hopeless(node, terminal, severity, outcome, climb_out, pending_.back().plan, exact))
         return false;
       settle();
     }
-    return best_ && hopeless(node, terminal, severity, outcome, *best_);
+    return best_ && hopeless(node, terminal, severity, outcome, climb_out, *best_, exact);
   }
+  // The exact end of a candidate's flight: not asked yet, or asked (nullopt: it cannot be flown).
+  using Exact = std::optional<std::optional<FlightEnd>>;
   bool hopeless(const Node& node, Terminal terminal, int severity, const Outcome* outcome,
-                const Plan& incumbent) const {
+                const ClimbOutMemo* climb_out, const Plan& incumbent, Exact& exact) {
     const Plan* best = &incumbent;
     const int rank = static_cast<int>(terminal);
     const int goals = rank == 0 ? node.goals_lost + (outcome ? outcome->goals_lost : 0) : 0;
@@ -195,6 +202,12 @@ class Search {
                                             -best->diagnoses, best->severity);
     if (start != best_start) return start > best_start;
     if (!outcome) return false;
+    if (!std::isfinite(best->energy_margin) || !std::isfinite(best->duration_s)) return false;
+    // The figures' place in the plan order against the best plan's: true when not better.
+    auto not_better = [&](double margin, double duration_s) {
+      if (margin != best->energy_margin) return margin < best->energy_margin;
+      return duration_s >= best->duration_s;
+    };
     double flight_m = 0, speed_mps = 0;
     Position at = node.state.position;
     for (const auto& a : outcome->actions) {
@@ -210,12 +223,15 @@ class Search {
     const double elapsed_s = node.state.t_s - problem_.state.t_s;
     const double duration_min_s =
         elapsed_s + flight_m / speed_mps - 1e-9 * (std::abs(node.state.t_s) + 1) - 1e-6;
-    if (!(flight_m > 0 && speed_mps > 0) || !std::isfinite(margin_max) ||
-        !std::isfinite(duration_min_s) || !std::isfinite(best->energy_margin) ||
-        !std::isfinite(best->duration_s))
-      return false;
-    if (margin_max != best->energy_margin) return margin_max < best->energy_margin;
-    return duration_min_s >= best->duration_s;
+    if (flight_m > 0 && speed_mps > 0 && std::isfinite(margin_max) &&
+        std::isfinite(duration_min_s) && not_better(margin_max, duration_min_s))
+      return true;
+    if (!exact) exact = pessimistic_end(ctx_, node, *outcome, climb_out, &tape_);
+    if (!*exact) return false;
+    // The figures `finish` gives the plan.
+    const double margin = (*exact)->soc_pessimistic - problem_.limits.soc_landing_reserve;
+    const double duration_s = (*exact)->t_s - problem_.state.t_s;
+    return std::isfinite(margin) && std::isfinite(duration_s) && not_better(margin, duration_s);
   }
 
   static int node_diagnoses(const Node& node) {
@@ -292,9 +308,12 @@ class Search {
                               node.state.t_s});
         return false;
       }
-      if (c.outcome.terminal && hopeless(node, *c.outcome.terminal, c.outcome.severity, &c.outcome))
+      tape_.clear();  // what `hopeless` flew of this candidate, for its full prediction
+      if (c.outcome.terminal &&
+          hopeless(node, *c.outcome.terminal, c.outcome.severity, &c.outcome, &climb_out))
         return false;
-      auto pred = predict_forward(ctx_, node, c.outcome, schema.name(), &climb_out);
+      auto pred = predict_forward(ctx_, node, c.outcome, schema.name(), &climb_out,
+                                  tape_.empty() ? nullptr : &tape_);
       if (c.outcome.terminal || !c.outcome.site.empty())
         if (auto* n = node_of(id)) n->route = pred ? pred->polyline : std::vector<Position>{};
       if (!pred) {
@@ -433,6 +452,7 @@ class Search {
   static constexpr std::size_t kMaxUncheckedIncumbents = 8;
   std::vector<Pending> pending_;  // unchecked incumbents, each better than the one before
   std::vector<std::size_t> best_nodes_;
+  PessimisticTape tape_;  // the pessimistic halves of the candidate being tried, when flown
   std::optional<Node> root_;
   std::size_t evaluated_ = 0;
   std::size_t validator_rejections_ = 0;

@@ -304,55 +304,100 @@ PrognosticsEnergy::PrognosticsEnergy(const prognostics::Aircraft& aircraft)
   corner_.start_soc_offset = 0;  // applied once, to the root's pessimistic charge
 }
 
-SegmentEnergy PrognosticsEnergy::fly(const Battery& start, double horizontal_m, double speed_mps,
-                                     double climb_m, double vertical_rate_mps,
-                                     double hover_s) const {
-  prognostics::Segment segs[2];
-  std::size_t n = 0;
+PrognosticsEnergy::Segments PrognosticsEnergy::segments_of(double horizontal_m, double speed_mps,
+                                                           double climb_m, double vertical_rate_mps,
+                                                           double hover_s) {
+  Segments s;
   const double t_h = speed_mps > 0 ? horizontal_m / speed_mps : 0;
   const double t_v = vertical_rate_mps > 0 ? std::abs(climb_m) / vertical_rate_mps : 0;
   const double t_move = std::max(t_h, t_v);
   if (t_move > 0) {
-    segs[n].duration_s = t_move;
-    segs[n].ground_speed_mps = horizontal_m / t_move;
-    segs[n].climb_mps = climb_m / t_move;
-    ++n;
+    s.segments[s.count].duration_s = t_move;
+    s.segments[s.count].ground_speed_mps = horizontal_m / t_move;
+    s.segments[s.count].climb_mps = climb_m / t_move;
+    ++s.count;
   }
   if (hover_s > 0) {
-    segs[n].duration_s = hover_s;
-    ++n;
+    s.segments[s.count].duration_s = hover_s;
+    ++s.count;
   }
+  s.duration_s = t_move + hover_s;
+  return s;
+}
+
+namespace {
+
+std::string event_text(const prognostics::Event& e, std::string_view run) {
+  return fmt::format("{} ({} run, {:.2f} V, {:.1f} A)", prognostics::to_string(e.kind), run,
+                     e.voltage_v, e.current_a);
+}
+
+}  // namespace
+
+// fly is its two halves: the pessimistic run (fly_pessimistic), then the nominal one (fly_with).
+SegmentEnergy PrognosticsEnergy::fly(const Battery& start, double horizontal_m, double speed_mps,
+                                     double climb_m, double vertical_rate_mps,
+                                     double hover_s) const {
+  const Segments segs = segments_of(horizontal_m, speed_mps, climb_m, vertical_rate_mps, hover_s);
+  return nominal_half(segs, start, pessimistic_half(segs, start));
+}
+
+PessimisticSegment PrognosticsEnergy::fly_pessimistic(const Battery& start, double horizontal_m,
+                                                      double speed_mps, double climb_m,
+                                                      double vertical_rate_mps,
+                                                      double hover_s) const {
+  return pessimistic_half(segments_of(horizontal_m, speed_mps, climb_m, vertical_rate_mps, hover_s),
+                          start);
+}
+
+SegmentEnergy PrognosticsEnergy::fly_with(const Battery& start, double horizontal_m,
+                                          double speed_mps, double climb_m,
+                                          double vertical_rate_mps, double hover_s,
+                                          const PessimisticSegment& pessimistic) const {
+  return nominal_half(segments_of(horizontal_m, speed_mps, climb_m, vertical_rate_mps, hover_s),
+                      start, pessimistic);
+}
+
+PessimisticSegment PrognosticsEnergy::pessimistic_half(const Segments& segs,
+                                                       const Battery& start) const {
+  PessimisticSegment p;
+  p.duration_s = segs.duration_s;
+  p.soc_pessimistic = start.soc_pessimistic;
+  if (segs.count == 0) return p;  // nothing flown: the start
+  const auto pes = pessimistic_run(segs.span(), start);
+  p.soc_pessimistic = pes.end_soc_fraction;
+  p.completed = pes.completed;
+  if (pes.first_event) {
+    p.event = event_text(*pes.first_event, "pessimistic");
+    p.event_t_s = pes.first_event->t_s;
+  }
+  return p;
+}
+
+SegmentEnergy PrognosticsEnergy::nominal_half(const Segments& segs, const Battery& start,
+                                              const PessimisticSegment& pessimistic) const {
   SegmentEnergy e;
-  e.duration_s = t_move + hover_s;
-  if (n == 0) {
+  e.duration_s = segs.duration_s;
+  if (segs.count == 0) {
     e.end = start;
     e.min_soc_pessimistic = start.soc_pessimistic;
     return e;
   }
-  std::span<const prognostics::Segment> span(segs, n);
-  const auto nom = predictor_.predict(span, std::clamp(start.soc_nominal, 0.0, 1.0), nominal_);
-  const auto pes = pessimistic_run(span, start);
+  const auto nom =
+      predictor_.predict(segs.span(), std::clamp(start.soc_nominal, 0.0, 1.0), nominal_);
   e.end.soc_nominal = nom.end_soc_fraction;
-  e.end.soc_pessimistic = pes.end_soc_fraction;
-  e.min_soc_pessimistic = std::min(start.soc_pessimistic, pes.end_soc_fraction);
-  for (const auto* p : {&pes, &nom}) {
-    if (p->first_event && !e.event) {
-      e.event = fmt::format("{} ({} run, {:.2f} V, {:.1f} A)",
-                            prognostics::to_string(p->first_event->kind),
-                            p == &pes ? "pessimistic" : "nominal", p->first_event->voltage_v,
-                            p->first_event->current_a);
-      e.event_t_s = p->first_event->t_s;
-    }
+  e.end.soc_pessimistic = pessimistic.soc_pessimistic;
+  e.min_soc_pessimistic = std::min(start.soc_pessimistic, pessimistic.soc_pessimistic);
+  // The pessimistic run's event first, then the nominal run's.
+  if (pessimistic.event) {
+    e.event = pessimistic.event;
+    e.event_t_s = pessimistic.event_t_s;
+  } else if (nom.first_event) {
+    e.event = event_text(*nom.first_event, "nominal");
+    e.event_t_s = nom.first_event->t_s;
   }
-  if (!pes.completed && !e.event) e.event = "the pack cannot deliver the power";
+  if (!pessimistic.completed && !e.event) e.event = "the pack cannot deliver the power";
   return e;
-}
-
-double PrognosticsEnergy::hover_soc_pessimistic(const Battery& start, double hover_s) const {
-  if (!(hover_s > 0)) return start.soc_pessimistic;  // fly's answer without a segment
-  // The pessimistic run of `fly` alone: the same segment, the same start.
-  const prognostics::Segment hover{.duration_s = hover_s};
-  return pessimistic_run(std::span(&hover, 1), start).end_soc_fraction;
 }
 
 prognostics::Prediction PrognosticsEnergy::pessimistic_run(

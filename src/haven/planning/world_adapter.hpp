@@ -73,10 +73,29 @@ class PrognosticsEnergy final : public EnergyModel {
   SegmentEnergy fly(const Battery& start, double horizontal_m, double speed_mps, double climb_m,
                     double vertical_rate_mps, double hover_s) const override;
   double min_soc_for_distance(double distance_m, double max_speed_mps) const override;
-  double hover_soc_pessimistic(const Battery& start, double hover_s) const override;
+  PessimisticSegment fly_pessimistic(const Battery& start, double horizontal_m, double speed_mps,
+                                     double climb_m, double vertical_rate_mps,
+                                     double hover_s) const override;
+  SegmentEnergy fly_with(const Battery& start, double horizontal_m, double speed_mps,
+                         double climb_m, double vertical_rate_mps, double hover_s,
+                         const PessimisticSegment& pessimistic) const override;
 
  private:
-  // The pessimistic corner's prediction from `start` (fly's and the hover allowance's).
+  // What `fly` flies: its prognostics segments (at most two: the move, then the hover) and
+  // their duration.
+  struct Segments {
+    prognostics::Segment segments[2];
+    std::size_t count = 0;
+    double duration_s = 0;
+    std::span<const prognostics::Segment> span() const { return {segments, count}; }
+  };
+  static Segments segments_of(double horizontal_m, double speed_mps, double climb_m,
+                              double vertical_rate_mps, double hover_s);
+  // fly's halves over those segments: the pessimistic run, then the nominal one given it.
+  PessimisticSegment pessimistic_half(const Segments& segs, const Battery& start) const;
+  SegmentEnergy nominal_half(const Segments& segs, const Battery& start,
+                             const PessimisticSegment& pessimistic) const;
+  // The pessimistic corner's prediction from `start` (fly's and fly_pessimistic's).
   prognostics::Prediction pessimistic_run(std::span<const prognostics::Segment> segments,
                                           const Battery& start) const;
   prognostics::Predictor predictor_;

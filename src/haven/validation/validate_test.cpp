@@ -14,6 +14,7 @@
 
 #include "haven/planning/detail/test_fixtures.hpp"
 #include "haven/planning/output.hpp"
+#include "haven/planning/predict.hpp"
 #include "haven/planning/search.hpp"
 #include "haven/planning/world_adapter.hpp"
 #include "haven/validation/detail/test_world.hpp"
@@ -398,15 +399,85 @@ RC_GTEST_PROP(ValidatorProperty, TheSearchAnswersWithinItsBudget, ()) {
   RC_ASSERT(d.plan.validated);
 }
 
-// The landing's hover allowance asks the energy model for the pessimistic charge alone; the
-// prognostics model answers with its pessimistic run only, which must be `fly`'s, bit for bit.
-RC_GTEST_PROP(ValidatorProperty, TheHoverAllowanceIsFlysPessimisticCharge, ()) {
+// Best mode's exact figures of a candidate come from its flight in the pessimistic corner alone
+// (planning::pessimistic_end), and its full prediction replays that flight's pessimistic halves:
+// for every candidate of every schema at the start (below the height floor half the time, so
+// that the climb out is flown, memoised and read), the pessimistic flight ends where a passing
+// prediction ends, and the prediction with the replayed halves is the one without, bit for bit.
+RC_GTEST_PROP(ValidatorProperty, APessimisticFlightEndsWhereItsPredictionEnds, ()) {
+  Bench s(random_world());
+  s.state.soc_fraction = *rc::gen::inRange(15, 95) / 100.0;
+  s.state.position = {static_cast<double>(*rc::gen::inRange(-40, 240)),
+                      static_cast<double>(*rc::gen::inRange(-40, 140)),
+                      static_cast<double>(*rc::gen::inRange(1, 30))};
+  switch (*rc::gen::inRange(0, 3)) {
+    case 0: s.health.labels[Ids::lidar] = FaultLabel::bad; break;
+    case 1:
+      for (auto f : {Ids::lidar, Ids::baro, Ids::gps}) s.health.labels[f] = FaultLabel::suspect;
+      s.health.groups = {{{Ids::lidar, Ids::baro, Ids::gps}, {"altitude_check"}}};
+      break;
+    default: break;
+  }
+  const planning::WorldAirspace air(s.world);
+  const planning::PrognosticsEnergy energy(s1000());
+  const planning::Problem problem{s.model, s.mission, s.state, s.health, air, energy, s.limits};
+  const planning::Context ctx{s.model, s.mission, air, energy, s.limits, s.options};
+  const planning::Node root = planning::root_node(problem);
+  int passed = 0;
+  const planning::SchemaSet schemas = planning::table1_schemas();
+  for (const auto& schema : schemas.schemas()) {
+    planning::ClimbOutMemo memo;  // one per node's expansion, as in the search
+    schema->expand(ctx, root, [&](planning::Candidate&& c) {
+      if (c.not_applicable) return false;
+      planning::PessimisticTape tape;
+      const auto end = planning::pessimistic_end(ctx, root, c.outcome, &memo, &tape);
+      planning::ClimbOutMemo memo_copy = memo;
+      const auto plain = planning::predict_forward(ctx, root, c.outcome, schema->name(), &memo);
+      const auto replayed =
+          planning::predict_forward(ctx, root, c.outcome, schema->name(), &memo_copy, &tape);
+      RC_ASSERT(plain.has_value() == replayed.has_value());
+      if (!plain) {
+        RC_ASSERT(plain.error().check == replayed.error().check);
+        RC_ASSERT(plain.error().detail == replayed.error().detail);
+        RC_ASSERT(plain.error().t_s == replayed.error().t_s);
+        return false;
+      }
+      ++passed;
+      RC_ASSERT(end.has_value());
+      RC_ASSERT(end->t_s == plain->node.state.t_s);
+      RC_ASSERT(end->soc_pessimistic == plain->node.battery.soc_pessimistic);
+      RC_ASSERT(replayed->node.battery == plain->node.battery);
+      RC_ASSERT(replayed->node.state.t_s == plain->node.state.t_s);
+      RC_ASSERT(replayed->steps.size() == plain->steps.size());
+      for (std::size_t i = 0; i < plain->steps.size(); ++i) {
+        RC_ASSERT(replayed->steps[i].t_s == plain->steps[i].t_s);
+        RC_ASSERT(replayed->steps[i].soc_fraction == plain->steps[i].soc_fraction);
+        RC_ASSERT(replayed->steps[i].soc_pessimistic == plain->steps[i].soc_pessimistic);
+      }
+      return false;
+    });
+  }
+  RC_CLASSIFY(passed > 0, "a candidate passed");
+}
+
+// The landing's hover allowance and best mode's exact margins ask the energy model for the
+// pessimistic corner alone; the prognostics model answers with its pessimistic run only, which
+// must be `fly`'s, bit for bit, charge and duration: legs level, climbing, descending, vertical,
+// hovering or not, and empty (a nominal run in its place fails it).
+RC_GTEST_PROP(ValidatorProperty, ThePessimisticCornerAloneIsFlys, ()) {
   const planning::PrognosticsEnergy energy(s1000());
   const planning::Battery start{*rc::gen::inRange(0, 1001) / 1000.0,
                                 *rc::gen::inRange(0, 1001) / 1000.0};
+  const double horizontal_m = *rc::gen::element(0.0, 1e-10, 3.0, 120.0, 900.0);
+  const double speed_mps = *rc::gen::element(0.0, 2.5, 5.0, 12.0);
+  const double climb_m = *rc::gen::element(0.0, 4.0, -4.0, 30.0, -30.0);
+  const double vertical_rate_mps = *rc::gen::element(0.0, 1.0, 2.5);
   const double hover_s = *rc::gen::element(0.0, -1.0, 0.5, 10.0, 90.0, 600.0, 5000.0);
-  RC_ASSERT(energy.hover_soc_pessimistic(start, hover_s) ==
-            energy.fly(start, 0, 0, 0, 0, hover_s).end.soc_pessimistic);
+  const auto alone =
+      energy.fly_pessimistic(start, horizontal_m, speed_mps, climb_m, vertical_rate_mps, hover_s);
+  const auto both = energy.fly(start, horizontal_m, speed_mps, climb_m, vertical_rate_mps, hover_s);
+  RC_ASSERT(alone.soc_pessimistic == both.end.soc_pessimistic);
+  RC_ASSERT(alone.duration_s == both.duration_s);
 }
 
 // The per-leg shortcut for inclusion fences: a segment with both ends covered that
