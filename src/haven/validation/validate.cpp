@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <optional>
 #include <set>
 
 #include <boost/geometry/algorithms/covered_by.hpp>
@@ -176,9 +178,14 @@ ValidateOptions options_for(const prognostics::Aircraft& a) {
   return o;
 }
 
-Report validate(const planning::Plan& plan, const world::World& world,
-                const prognostics::Aircraft* aircraft, const fml::CompiledModel* model,
-                const planning::Health* health, const planning::State* start, ValidateOptions opt) {
+namespace {
+
+// validate, with the aircraft's battery model built already (`predictor`, for the aircraft) or
+// not (nullptr: built here when there is an aircraft).
+Report check_plan(const planning::Plan& plan, const world::World& world,
+                  const prognostics::Aircraft* aircraft, const prognostics::Predictor* predictor,
+                  const fml::CompiledModel* model, const planning::Health* health,
+                  const planning::State* start, const ValidateOptions& opt) {
   Report rep;
   auto violate = [&](std::string rule, std::string detail, const Position& where, double t,
                      std::size_t step) {
@@ -440,7 +447,9 @@ Report validate(const planning::Plan& plan, const world::World& world,
   const bool lands = !plan.steps.empty() && (plan.steps.back().kind == StepKind::land ||
                                              plan.terminal == planning::Terminal::mission_complete);
   if (aircraft && !segments.empty()) {
-    const auto predictor = aircraft->predictor();
+    std::optional<prognostics::Predictor> built;
+    const prognostics::Predictor& battery =
+        predictor ? *predictor : built.emplace(aircraft->predictor());
     auto limits = aircraft->pessimistic_limits();
     // The hover allowance is for a missed approach at a destination; landing where the
     // aircraft is (land now) has none.
@@ -448,8 +457,8 @@ Report validate(const planning::Plan& plan, const world::World& world,
     auto corner = aircraft->uncertainty.corner();
     corner.start_soc_offset = 0;  // the plan's start charge already has it
     (void)hover_after_s;
-    const auto run = predictor.predict(segments, std::clamp(plan.start_soc_pessimistic, 0.0, 1.0),
-                                       limits, corner);
+    const auto run =
+        battery.predict(segments, std::clamp(plan.start_soc_pessimistic, 0.0, 1.0), limits, corner);
     const Position& end = plan.steps.back().position;
     if (run.first_event) {
       const auto& e = *run.first_event;
@@ -489,6 +498,14 @@ Report validate(const planning::Plan& plan, const world::World& world,
   std::stable_sort(rep.violations.begin(), rep.violations.end(),
                    [](const Violation& a, const Violation& b) { return a.t_s < b.t_s; });
   return rep;
+}
+
+}  // namespace
+
+Report validate(const planning::Plan& plan, const world::World& world,
+                const prognostics::Aircraft* aircraft, const fml::CompiledModel* model,
+                const planning::Health* health, const planning::State* start, ValidateOptions opt) {
+  return check_plan(plan, world, aircraft, nullptr, model, health, start, opt);
 }
 
 namespace detail {
@@ -537,9 +554,14 @@ bool clear_of_edges(const world::Point2& a, const world::Point2& b, const world:
 planning::PlanChecker make_checker(const world::World& world, const prognostics::Aircraft* aircraft,
                                    const fml::CompiledModel* model, const planning::Health* health,
                                    const planning::State* start, ValidateOptions options) {
-  return [&world, aircraft, model, health, start, options](const planning::Plan& plan) {
+  // The battery model once for every plan the checker sees (it depends on the aircraft alone).
+  std::shared_ptr<const prognostics::Predictor> predictor;
+  if (aircraft) predictor = std::make_shared<const prognostics::Predictor>(aircraft->predictor());
+  return [&world, aircraft, predictor, model, health, start, options](const planning::Plan& plan) {
     std::vector<planning::Rejection> out;
-    for (const auto& v : validate(plan, world, aircraft, model, health, start, options).violations)
+    for (const auto& v :
+         check_plan(plan, world, aircraft, predictor.get(), model, health, start, options)
+             .violations)
       out.push_back({v.rule, v.detail, v.where, v.t_s});
     return out;
   };

@@ -73,7 +73,8 @@ Report validate(const planning::Plan& plan, const world::World& world,
 // The options from an aircraft profile.
 ValidateOptions options_for(const prognostics::Aircraft& aircraft);
 
-// A PlanChecker for the planner that runs `validate` (the references must outlive it).
+// A PlanChecker for the planner that runs `validate` (the references must outlive it). The
+// aircraft's battery model is built once, when the checker is made, not for every plan.
 planning::PlanChecker make_checker(const world::World& world, const prognostics::Aircraft* aircraft,
                                    const fml::CompiledModel* model, const planning::Health* health,
                                    const planning::State* start, ValidateOptions options = {});

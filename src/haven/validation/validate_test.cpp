@@ -222,6 +222,24 @@ TEST(Validator, RejectsTooLittleCharge) {
   plan.start_soc = plan.start_soc_pessimistic = 0.22;
   const auto r = s.check(plan);
   EXPECT_TRUE(has_rule(r, "soc_reserve") || has_rule(r, "landing_reserve")) << rules(r);
+  // The planner's checker (its battery model built once) finds what `validate` finds, for this
+  // plan and for the plan as it was, asked in turn.
+  const auto checker =
+      make_checker(s.world, &s1000(), &s.model, &s.health, &s.state, options_for(s1000()));
+  auto as_rejections = [](const Report& report) {
+    std::vector<std::string> out;
+    for (const auto& v : report.violations) out.push_back(v.rule + ": " + v.detail);
+    return out;
+  };
+  auto checked = [&](const planning::Plan& p) {
+    std::vector<std::string> out;
+    for (const auto& v : checker(p)) out.push_back(v.check + ": " + v.detail);
+    return out;
+  };
+  EXPECT_EQ(checked(plan), as_rejections(r));
+  const auto original = s.decide().plan;
+  EXPECT_TRUE(checked(original).empty());
+  EXPECT_EQ(checked(plan), as_rejections(r));
 }
 
 TEST(Validator, RejectsFlyingBelowTheMinimumHeight) {
