@@ -220,12 +220,14 @@ void decision(benchmark::State& st, const std::string& situation, planning::Sear
   const auto p = load_s1000(situation);
   const planning::WorldAirspace air(*p->world);
   const planning::PrognosticsEnergy energy(p->aircraft);
+  // Built once, as the on-board app keeps them (the planner's and the validator's).
+  const auto battery = std::make_shared<const prognostics::Predictor>(p->aircraft.predictor());
   auto decide_once = [&] {
     planning::Options o;
     o.mode = mode;
     if (!traced) o.trace_cap = 0;
     o.checker = validation::make_checker(*p->world, &p->aircraft, &p->model, &p->health, &p->state,
-                                         validation::options_for(p->aircraft));
+                                         validation::options_for(p->aircraft), battery);
     return planning::decide({p->model, p->mission, p->state, p->health, air, energy, p->limits}, o);
   };
   const auto first = decide_once();  // warms the routers' cache, as on board after cycle 1

@@ -209,14 +209,19 @@ void Onboard::decision_step(double t_s) {
     airspace_ = std::make_unique<planning::WorldAirspace>(*airspace_world_);
   }
   const planning::WorldAirspace& airspace = *airspace_;
-  const planning::PrognosticsEnergy energy(*setup_.aircraft);
+  if (!energy_) {
+    energy_ = std::make_unique<const planning::PrognosticsEnergy>(*setup_.aircraft);
+    battery_ = std::make_shared<const prognostics::Predictor>(setup_.aircraft->predictor());
+  }
+  const planning::PrognosticsEnergy& energy = *energy_;
   const planning::AircraftLimits limits = planning::limits_from_aircraft(*setup_.aircraft);
 
   planning::Options options;
   options.mode = setup_.search;
   options.budget.max_nodes = setup_.max_nodes;
-  options.checker = validation::make_checker(*setup_.world, setup_.aircraft.get(), &model, &health,
-                                             &state, validation::options_for(*setup_.aircraft));
+  options.checker =
+      validation::make_checker(*setup_.world, setup_.aircraft.get(), &model, &health, &state,
+                               validation::options_for(*setup_.aircraft), battery_);
   const planning::Problem problem{model, mission, state, health, airspace, energy, limits};
   DecisionReport report;
   const double wall_start_s = setup_.wall_clock_s ? setup_.wall_clock_s() : 0.0;

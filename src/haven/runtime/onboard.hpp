@@ -136,6 +136,9 @@ class Onboard {
   // the world only) are built once, not every 2 s; rebuilt when a WorldUpdate replaces the world.
   std::shared_ptr<const world::World> airspace_world_;
   std::unique_ptr<planning::WorldAirspace> airspace_;
+  // The battery models of the aircraft (the planner's and the validator's), built once.
+  std::unique_ptr<const planning::PrognosticsEnergy> energy_;
+  std::shared_ptr<const prognostics::Predictor> battery_;
 
   // Active diagnosis bookkeeping.
   std::optional<std::string> running_procedure_;

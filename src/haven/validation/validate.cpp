@@ -553,10 +553,12 @@ bool clear_of_edges(const world::Point2& a, const world::Point2& b, const world:
 
 planning::PlanChecker make_checker(const world::World& world, const prognostics::Aircraft* aircraft,
                                    const fml::CompiledModel* model, const planning::Health* health,
-                                   const planning::State* start, ValidateOptions options) {
+                                   const planning::State* start, ValidateOptions options,
+                                   std::shared_ptr<const prognostics::Predictor> battery) {
   // The battery model once for every plan the checker sees (it depends on the aircraft alone).
-  std::shared_ptr<const prognostics::Predictor> predictor;
-  if (aircraft) predictor = std::make_shared<const prognostics::Predictor>(aircraft->predictor());
+  std::shared_ptr<const prognostics::Predictor> predictor = std::move(battery);
+  if (aircraft && !predictor)
+    predictor = std::make_shared<const prognostics::Predictor>(aircraft->predictor());
   return [&world, aircraft, predictor, model, health, start, options](const planning::Plan& plan) {
     std::vector<planning::Rejection> out;
     for (const auto& v :

@@ -22,6 +22,7 @@
 //   landing_site a divert ends at its site and the site is not in a no-fly zone
 //   timeline     times increase, positions finite
 // A parachute plan is always valid (the fallback that is always there).
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -74,10 +75,12 @@ Report validate(const planning::Plan& plan, const world::World& world,
 ValidateOptions options_for(const prognostics::Aircraft& aircraft);
 
 // A PlanChecker for the planner that runs `validate` (the references must outlive it). The
-// aircraft's battery model is built once, when the checker is made, not for every plan.
+// aircraft's battery model is built once for every plan the checker sees: `battery`, when the
+// caller keeps it across decisions (it must be `aircraft->predictor()`), else built here.
 planning::PlanChecker make_checker(const world::World& world, const prognostics::Aircraft* aircraft,
                                    const fml::CompiledModel* model, const planning::Health* health,
-                                   const planning::State* start, ValidateOptions options = {});
+                                   const planning::State* start, ValidateOptions options = {},
+                                   std::shared_ptr<const prognostics::Predictor> battery = nullptr);
 
 namespace detail {
 // True when segment ab surely touches no edge of the polygon's rings (every edge strictly on one
