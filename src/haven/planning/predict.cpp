@@ -199,9 +199,10 @@ std::expected<Out, Rejection> fly_outcome(
     } else {
       (void)where;
       auto e = ctx.energy.fly_pessimistic(f.battery, dh, v_h, dz, v_z, hover_after_s);
-      f.battery.soc_pessimistic = e.soc_pessimistic;
       const double duration_s = e.duration_s;
-      if (tape) tape->push_back({inputs(), std::move(e)});
+      const double soc = e.soc_pessimistic;
+      if (tape) tape->push_back({inputs(), std::move(e)});  // from the start of the segment
+      f.battery.soc_pessimistic = soc;
       return duration_s;
     }
   };

@@ -422,6 +422,39 @@ RC_GTEST_PROP(ValidatorProperty, TheSearchAnswersWithinItsBudget, ()) {
 // for every candidate of every schema at the start (below the height floor half the time, so
 // that the climb out is flown, memoised and read), the pessimistic flight ends where a passing
 // prediction ends, and the prediction with the replayed halves is the one without, bit for bit.
+// The prognostics model, counting how often `fly` runs both halves.
+class CountingEnergy final : public planning::EnergyModel {
+ public:
+  explicit CountingEnergy(const planning::EnergyModel& inner) : inner_(inner) {}
+  planning::SegmentEnergy fly(const planning::Battery& start, double horizontal_m, double speed_mps,
+                              double climb_m, double vertical_rate_mps,
+                              double hover_s) const override {
+    ++both_halves;
+    return inner_.fly(start, horizontal_m, speed_mps, climb_m, vertical_rate_mps, hover_s);
+  }
+  double min_soc_for_distance(double distance_m, double max_speed_mps) const override {
+    return inner_.min_soc_for_distance(distance_m, max_speed_mps);
+  }
+  planning::PessimisticSegment fly_pessimistic(const planning::Battery& start, double horizontal_m,
+                                               double speed_mps, double climb_m,
+                                               double vertical_rate_mps,
+                                               double hover_s) const override {
+    return inner_.fly_pessimistic(start, horizontal_m, speed_mps, climb_m, vertical_rate_mps,
+                                  hover_s);
+  }
+  planning::SegmentEnergy fly_with(const planning::Battery& start, double horizontal_m,
+                                   double speed_mps, double climb_m, double vertical_rate_mps,
+                                   double hover_s,
+                                   const planning::PessimisticSegment& pessimistic) const override {
+    return inner_.fly_with(start, horizontal_m, speed_mps, climb_m, vertical_rate_mps, hover_s,
+                           pessimistic);
+  }
+  mutable int both_halves = 0;
+
+ private:
+  const planning::EnergyModel& inner_;
+};
+
 RC_GTEST_PROP(ValidatorProperty, APessimisticFlightEndsWhereItsPredictionEnds, ()) {
   Bench s(random_world());
   s.state.soc_fraction = *rc::gen::inRange(15, 95) / 100.0;
@@ -437,7 +470,8 @@ RC_GTEST_PROP(ValidatorProperty, APessimisticFlightEndsWhereItsPredictionEnds, (
     default: break;
   }
   const planning::WorldAirspace air(s.world);
-  const planning::PrognosticsEnergy energy(s1000());
+  const planning::PrognosticsEnergy prognostics(s1000());
+  const CountingEnergy energy(prognostics);
   const planning::Problem problem{s.model, s.mission, s.state, s.health, air, energy, s.limits};
   const planning::Context ctx{s.model, s.mission, air, energy, s.limits, s.options};
   const planning::Node root = planning::root_node(problem);
@@ -451,8 +485,10 @@ RC_GTEST_PROP(ValidatorProperty, APessimisticFlightEndsWhereItsPredictionEnds, (
       const auto end = planning::pessimistic_end(ctx, root, c.outcome, &memo, &tape);
       planning::ClimbOutMemo memo_copy = memo;
       const auto plain = planning::predict_forward(ctx, root, c.outcome, schema->name(), &memo);
+      energy.both_halves = 0;
       const auto replayed =
           planning::predict_forward(ctx, root, c.outcome, schema->name(), &memo_copy, &tape);
+      RC_ASSERT(energy.both_halves == 0);  // every segment's pessimistic half was replayed
       RC_ASSERT(plain.has_value() == replayed.has_value());
       if (!plain) {
         RC_ASSERT(plain.error().check == replayed.error().check);
