@@ -356,8 +356,6 @@ class Search {
     p.severity = pred.node.severity;
     p.goals_lost = pred.node.goals_lost;
     p.diagnoses = node_diagnoses(pred.node) - root_diagnoses_;
-    p.site = outcome.site;
-    p.route = outcome.route;
     p.energy_margin = pred.node.battery.soc_pessimistic - problem_.limits.soc_landing_reserve;
     p.duration_s = pred.node.state.t_s - problem_.state.t_s;
     p.start = problem_.state.position;
@@ -374,7 +372,9 @@ class Search {
       set_verdict(id, Verdict::accepted);
       return;
     }
-    // The steps only for a plan that is kept (the order above reads its figures alone).
+    // The names and steps only for a plan that is kept (the order above reads its figures alone).
+    p.site = outcome.site;
+    p.route = outcome.route;
     p.steps = path_steps_;
     p.schemas = path_schemas_;
     if (lazy) {

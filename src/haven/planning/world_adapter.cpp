@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -242,8 +243,9 @@ class WorldAirspace::SiteRoutes final : public RouteSource {
     auto generated = query_->next();
     if (!generated) return std::nullopt;
     Route route;
-    route.id = fmt::format("{}/generated:{}", info_.id, next_generated_++);
+    route.id = info_.id + "/generated:" + std::to_string(next_generated_++);
     const auto& pts = generated->points;
+    route.points.reserve(std::max<std::size_t>(pts.size(), 2) - 1);
     for (std::size_t i = 1; i < pts.size(); ++i)
       route.points.push_back(above(pts[i].x(), pts[i].y(), 0));
     if (route.points.empty())
@@ -258,8 +260,9 @@ class WorldAirspace::SiteRoutes final : public RouteSource {
 
   Route stored(const world::EmergencyRoute& r) const {
     Route route;
-    route.id = fmt::format("{}/stored:{}", info_.id, r.name);
+    route.id = info_.id + "/stored:" + r.name;
     route.stored = true;
+    route.points.reserve(r.points.size() + 1);
     for (const auto& p : r.points)
       route.points.push_back(above(p.enu.x(), p.enu.y(), p.alt_amsl_m));
     if (route.points.empty() ||
