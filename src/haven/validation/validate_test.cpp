@@ -361,12 +361,17 @@ world::WorldData random_world() {
   return d;
 }
 
-RC_GTEST_PROP(ValidatorProperty, EveryPlanThePlannerEmitsPassesTheValidator, ()) {
-  Bench s(random_world());
+// A random charge and start, often below the height floor (a climb out first).
+void random_start(Bench& s) {
   s.state.soc_fraction = *rc::gen::inRange(15, 95) / 100.0;
   s.state.position = {static_cast<double>(*rc::gen::inRange(-40, 240)),
                       static_cast<double>(*rc::gen::inRange(-40, 140)),
                       static_cast<double>(*rc::gen::inRange(1, 30))};
+}
+
+RC_GTEST_PROP(ValidatorProperty, EveryPlanThePlannerEmitsPassesTheValidator, ()) {
+  Bench s(random_world());
+  random_start(s);
   if (*rc::gen::arbitrary<bool>()) s.health.labels[Ids::lidar] = FaultLabel::bad;
   s.options.mode =
       *rc::gen::arbitrary<bool>() ? planning::SearchMode::best : planning::SearchMode::first;
@@ -385,11 +390,8 @@ RC_GTEST_PROP(ValidatorProperty, ThePlannerAndTheValidatorAgreeWithoutTheChecker
   RC_ASSERT(r.ok());
 }
 
-// Best mode without a trace skips what cannot beat the best plan so far, by bounds on the
-// energy model (PrognosticsEnergy here) and the routes: the plan must be the traced search's.
-RC_GTEST_PROP(ValidatorProperty, BestWithoutATraceFindsTheTracedSearchsPlan, ()) {
-  Bench s(random_world());
-  s.state.soc_fraction = *rc::gen::inRange(15, 95) / 100.0;
+// Healthy, LIDAR BAD, or the case study's altitude ambiguity (LIDAR / baro / GPS suspect).
+void random_health(Bench& s) {
   switch (*rc::gen::inRange(0, 3)) {
     case 0: s.health.labels[Ids::lidar] = FaultLabel::bad; break;
     case 1:
@@ -398,6 +400,14 @@ RC_GTEST_PROP(ValidatorProperty, BestWithoutATraceFindsTheTracedSearchsPlan, ())
       break;
     default: break;
   }
+}
+
+// Best mode without a trace skips what cannot beat the best plan so far, by bounds on the
+// energy model (PrognosticsEnergy here) and the routes: the plan must be the traced search's.
+RC_GTEST_PROP(ValidatorProperty, BestWithoutATraceFindsTheTracedSearchsPlan, ()) {
+  Bench s(random_world());
+  s.state.soc_fraction = *rc::gen::inRange(15, 95) / 100.0;
+  random_health(s);
   s.options.mode = planning::SearchMode::best;
   const auto traced = s.decide(true);
   s.options.trace_cap = 0;
@@ -457,18 +467,8 @@ class CountingEnergy final : public planning::EnergyModel {
 
 RC_GTEST_PROP(ValidatorProperty, APessimisticFlightEndsWhereItsPredictionEnds, ()) {
   Bench s(random_world());
-  s.state.soc_fraction = *rc::gen::inRange(15, 95) / 100.0;
-  s.state.position = {static_cast<double>(*rc::gen::inRange(-40, 240)),
-                      static_cast<double>(*rc::gen::inRange(-40, 140)),
-                      static_cast<double>(*rc::gen::inRange(1, 30))};
-  switch (*rc::gen::inRange(0, 3)) {
-    case 0: s.health.labels[Ids::lidar] = FaultLabel::bad; break;
-    case 1:
-      for (auto f : {Ids::lidar, Ids::baro, Ids::gps}) s.health.labels[f] = FaultLabel::suspect;
-      s.health.groups = {{{Ids::lidar, Ids::baro, Ids::gps}, {"altitude_check"}}};
-      break;
-    default: break;
-  }
+  random_start(s);
+  random_health(s);
   const planning::WorldAirspace air(s.world);
   const planning::PrognosticsEnergy prognostics(s1000());
   const CountingEnergy energy(prognostics);
