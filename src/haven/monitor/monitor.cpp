@@ -717,11 +717,21 @@ struct Monitor::Impl {
   std::vector<TestRecord> records;
   std::vector<std::vector<TestResult>> spare_results;  // storage of records already handed out
 
+  // Without tests every record is empty: `records` keeps them from call to call, this call's
+  // being the first record_count (end_records sizes it when the call is done), so that no record
+  // is destroyed and constructed again a step.
+  std::size_t record_count = 0;
+
   // Empties `records`, keeping each record's result storage for the next ones.
   void recycle_records() {
+    record_count = 0;
+    if (slots.empty()) return;
     for (TestRecord& r : records)
       if (r.results.capacity() > 0) spare_results.push_back(std::move(r.results));
     records.clear();
+  }
+  void end_records() {
+    if (slots.empty()) records.resize(record_count);
   }
 
   // ---- compilation
@@ -1643,11 +1653,13 @@ struct Monitor::Impl {
     // No tests: every step's record is complete (and empty) at that step.
     if (slots.empty() && !at_end) {
       assert(next_record == base);
-      records.resize(records.size() + static_cast<std::size_t>(count));
-      for (auto r = records.end() - count; r != records.end(); ++r) {
-        r->step = next_record++;
-        r->decided = r->step;
+      const std::size_t end = record_count + static_cast<std::size_t>(count);
+      if (records.size() < end) records.resize(end);
+      for (std::size_t r = record_count; r < end; ++r) {
+        records[r].step = next_record;
+        records[r].decided = next_record++;
       }
+      record_count = end;
     }
   }
 
@@ -1878,6 +1890,7 @@ void Monitor::step(std::span<const Sample> inputs) {
   m.verdict_count = 0;
   m.recycle_records();
   m.run_steps(inputs.data(), inputs.size(), 1);
+  m.end_records();
 }
 
 void Monitor::step_block(std::span<const Sample> rows, std::size_t count) {
@@ -1888,10 +1901,12 @@ void Monitor::step_block(std::span<const Sample> rows, std::size_t count) {
   m.recycle_records();
   if (count == 0) {
     m.verdicts.clear();
+    m.end_records();
     return;
   }
   m.run_steps(rows.data(), rows.size() / count, static_cast<std::int64_t>(count));
   m.verdicts.resize(m.verdict_count);
+  m.end_records();
 }
 
 void Monitor::finish() {
@@ -1899,6 +1914,7 @@ void Monitor::finish() {
   m.verdicts.clear();
   m.verdict_count = 0;
   m.recycle_records();
+  m.end_records();
   if (m.finished) return;
   m.finished = true;
   if (m.k > 0) {  // a block of one at the last step, deciding what is open
