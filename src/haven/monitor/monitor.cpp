@@ -211,6 +211,9 @@ struct Hot {
 // 32 against 64 at 10 and 100 formulas of depth 5): 256 steps make it a fraction of a cycle a
 // step; 512 gained nothing more (docs/performance/monitor.md, round 11).
 constexpr std::int64_t kBlock = 256;
+// The longest horizon a formula may have (Monitor::create rejects longer ones): an operator's
+// counts within a block (done_at) are 32 bits.
+constexpr std::int64_t kMaxHorizon = std::numeric_limits<std::int32_t>::max() - kBlock - 1;
 // Steps per word of the word-parallel kernels (masks of 64 bits): a block is up to 4 words.
 constexpr std::int64_t kWord = 64;
 // Steps the value layer runs at a time within a block (its columns hold kFront samples each, so
@@ -1020,7 +1023,7 @@ struct Monitor::Impl {
     for (TNode& n : tnodes) {
       n.buf = ring.data() + n.ring_at;
       if (!is_sync(n.op)) {
-        assert(n.horizon < std::numeric_limits<std::int32_t>::max() - kBlock);
+        assert(n.horizon <= kMaxHorizon);  // Monitor::create
         n.done_at = done_at.data() + next;
         next += static_cast<std::size_t>(kBlock);
       }
@@ -1813,11 +1816,21 @@ core::Result<Monitor> Monitor::create(const Spec& spec, const fml::CompiledModel
       m.action_vnode.push_back(m.add_v(p));
     }
   }
+  core::Diagnostics too_far;
   for (const auto& f : spec.formulas) {
     const TRef top = m.compile_t(f.expr);
     m.formula_top.push_back(top.node);
     m.formula_read.push_back(Impl::reading(top));
+    if (const std::int64_t h = m.tnodes[top.node].horizon; h > kMaxHorizon)
+      too_far.error(f.where, fmt::format("formula {} looks {} steps ahead; a monitor looks at "
+                                         "most {} steps ahead",
+                                         f.label, h, kMaxHorizon));
   }
+  if (too_far.has_errors())
+    return core::fail(
+        core::ErrorKind::invalid,
+        fmt::format("{}: a formula looks further ahead than a monitor can", spec.file),
+        std::move(too_far));
   m.formula_reported.assign(spec.formulas.size(), 0);
   // Tests: with a model every model test, in model order; else the bound tests.
   auto slot_for = [&](const Binding& b) {

@@ -1080,6 +1080,27 @@ TEST(MonitorBatch, WithoutTestsEveryStepHasAnEmptyRecordDecidedAtThatStep) {
   }
 }
 
+// A horizon beyond the engine's 32-bit counts (here 2,148 nested G[0,1000000], 2.148e9 steps)
+// is rejected by create(), before any ring is sized, with the formula's place; the formula
+// beside it, just inside the bound (2,147 of them), is not named. A release build would
+// otherwise overflow the counts silently.
+TEST(MonitorMemory, AFormulaLookingTooFarAheadIsRejected) {
+  auto nested = [](int n) {
+    std::string s;
+    for (int i = 0; i < n; ++i) s += "G[0,1000000] ";
+    return s + "p";
+  };
+  const Spec spec =
+      parse_ok("INPUT p: bool;\nFTSPEC ok: " + nested(2147) + ";\nfar: " + nested(2148) + ";\n");
+  const auto mon = Monitor::create(spec);
+  ASSERT_FALSE(mon.has_value());
+  EXPECT_EQ(mon.error().kind, core::ErrorKind::invalid);
+  const std::string all = mon.error().details.format_all();
+  EXPECT_NE(all.find("formula far looks 2148000000 steps ahead"), std::string::npos) << all;
+  EXPECT_EQ(all.find("formula ok"), std::string::npos) << all;
+  EXPECT_NE(all.find("test.mon:3:"), std::string::npos) << all;  // the formula's line
+}
+
 TEST(MonitorMemory, StateDoesNotGrowWithTheTrace) {
   auto spec = parse_spec("INPUT p, q: bool;\nFTSPEC f: G[0,100] (p U[0,50] q);\n", "m.mon");
   ASSERT_TRUE(spec.has_value());
