@@ -62,6 +62,9 @@ class Monitor {
   // ErrorKind::invalid), every model test gets a result (unbound ones UNKNOWN), active tests are
   // enabled by their `while` signal or else by the input `ad_active_<procedure id>`, and the
   // model's latching flags apply. Without a model, the bound tests are reported in spec order.
+  // A formula looking more than 2,147,483,390 steps ahead is ErrorKind::invalid (parse_spec's
+  // bounds keep every parsed one far inside; a spec built by hand must also keep its nesting
+  // within kMaxExpressionDepth, as the compiler recurses over it).
   static core::Result<Monitor> create(const Spec& spec, const fml::CompiledModel* model = nullptr);
 
   Monitor(Monitor&&) noexcept;

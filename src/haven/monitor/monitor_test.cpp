@@ -1080,23 +1080,21 @@ TEST(MonitorBatch, WithoutTestsEveryStepHasAnEmptyRecordDecidedAtThatStep) {
   }
 }
 
-// A horizon beyond the engine's 32-bit counts (here 2,148 nested G[0,1000000], 2.148e9 steps)
-// is rejected by create(), before any ring is sized, with the formula's place; the formula
-// beside it, just inside the bound (2,147 of them), is not named. A release build would
-// otherwise overflow the counts silently.
+// A horizon beyond the engine's 32-bit counts is rejected by create(), before any ring is sized,
+// with the formula's place; the formula beside it is not named. The parser's bounds (intervals
+// of 1,000,000 steps, kMaxExpressionDepth levels) keep a parsed formula far inside it, so the
+// spec is built by hand here, as a program may: one G of 3,000,000,000 steps. A release build
+// would otherwise overflow the counts silently.
 TEST(MonitorMemory, AFormulaLookingTooFarAheadIsRejected) {
-  auto nested = [](int n) {
-    std::string s;
-    for (int i = 0; i < n; ++i) s += "G[0,1000000] ";
-    return s + "p";
-  };
-  const Spec spec =
-      parse_ok("INPUT p: bool;\nFTSPEC ok: " + nested(2147) + ";\nfar: " + nested(2148) + ";\n");
+  Spec spec = parse_ok("INPUT p: bool;\nFTSPEC ok: G[0,1000] p;\nfar: G[0,1000] p;\n");
+  Expr far = *spec.formulas[1].expr;
+  far.hi = 3'000'000'000u;
+  spec.formulas[1].expr = std::make_shared<const Expr>(std::move(far));
   const auto mon = Monitor::create(spec);
   ASSERT_FALSE(mon.has_value());
   EXPECT_EQ(mon.error().kind, core::ErrorKind::invalid);
   const std::string all = mon.error().details.format_all();
-  EXPECT_NE(all.find("formula far looks 2148000000 steps ahead"), std::string::npos) << all;
+  EXPECT_NE(all.find("formula far looks 3000000000 steps ahead"), std::string::npos) << all;
   EXPECT_EQ(all.find("formula ok"), std::string::npos) << all;
   EXPECT_NE(all.find("test.mon:3:"), std::string::npos) << all;  // the formula's line
 }

@@ -688,7 +688,18 @@ class Parser {
     if (is_temporal(op)) e.temporal = true;
     if (is_future(op)) e.future = true;
     e.args = std::move(args);
+    deepen(e);
     return std::make_shared<const Expr>(std::move(e));
+  }
+  // The node's depth from its operands'; too deep (macros can nest what the text does not) is
+  // an error at the node.
+  void deepen(Expr& e) {
+    for (const auto& a : e.args) e.depth = std::max(e.depth, a->depth + 1);
+    if (e.depth > static_cast<std::uint32_t>(kMaxExpressionDepth)) {
+      diag_.error(e.where,
+                  fmt::format("the expression nests deeper than {} levels", kMaxExpressionDepth));
+      throw StatementError{};
+    }
   }
 
   ExprPtr expression() { return implication(); }
@@ -820,6 +831,11 @@ class Parser {
   }
   ExprPtr unary() {
     const Token& t = peek();
+    // Every level of nesting (an operator, a parenthesis) passes here: bounded, so that a
+    // hostile specification cannot exhaust the stack.
+    const Deeper deeper(depth_);
+    if (depth_ > kMaxExpressionDepth)
+      error(t, fmt::format("the expression nests deeper than {} levels", kMaxExpressionDepth));
     if (is_punct(t, "!")) {
       ++pos_;
       return make(Op::not_op, at(t), {unary()});
@@ -973,6 +989,7 @@ class Parser {
       if (!made) diag_.error(at(fn), fmt::format("'{}': {}", fn.text, made.error().message));
     }
     e.is_bool = out_bool;
+    deepen(e);
     return std::make_shared<const Expr>(std::move(e));
   }
 
@@ -984,6 +1001,14 @@ class Parser {
   Section section_ = Section::none;
   bool skip_refused_ = false;
   std::map<std::string, NameInfo, std::less<>> names_;
+  int depth_ = 0;  // unary() calls on the stack: the expression's nesting so far
+  struct Deeper {
+    explicit Deeper(int& depth) : depth(depth) { ++depth; }
+    ~Deeper() { --depth; }
+    Deeper(const Deeper&) = delete;
+    Deeper& operator=(const Deeper&) = delete;
+    int& depth;
+  };
 };
 
 }  // namespace

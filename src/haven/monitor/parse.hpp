@@ -14,6 +14,9 @@ namespace haven::monitor {
 
 // Largest interval bound accepted (bounds a formula's memory).
 inline constexpr std::uint32_t kMaxIntervalBound = 1'000'000;
+// Deepest nesting of operators and parentheses accepted in one expression (the parser and the
+// engine's compiler recurse over it; real specifications nest a few levels).
+inline constexpr int kMaxExpressionDepth = 200;
 
 // Parses and checks `text`. On failure: ErrorKind::parse with every problem in `details`.
 // Warnings (if any) are appended to `warnings` when given.

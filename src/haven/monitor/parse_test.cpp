@@ -53,6 +53,46 @@ TEST(SpecParser, IntervalWithOneBoundStartsAtZero) {
   EXPECT_EQ(spec->formulas[0].expr->hi, 3u);
 }
 
+// Nesting is bounded (kMaxExpressionDepth), so that no specification exhausts the stack of the
+// parser or of the engine's compiler: at the bound it parses; one deeper is a located error, for
+// operators and parentheses alike; and a very deep one (100,000 levels) is the same error.
+TEST(SpecParser, NestingIsBoundedWithALocatedError) {
+  auto chain = [](int n, const char* open, const char* close) {
+    std::string s;
+    for (int i = 0; i < n; ++i) s += open;
+    s += "a";
+    for (int i = 0; i < n; ++i) s += close;
+    return "INPUT a: bool;\nFTSPEC " + s + ";\n";
+  };
+  // unary() counts the formula itself once: the bound is the operators (or parentheses) plus 1.
+  const int inside = kMaxExpressionDepth - 1;
+  for (auto [open, close] : {std::pair{"G[0,2] ", ""}, std::pair{"(", ")"}, std::pair{"!", ""}}) {
+    auto ok = parse_spec(chain(inside, open, close), "n.mon");
+    EXPECT_TRUE(ok.has_value()) << open << " " << ok.error().details.format_all();
+    for (int n : {inside + 1, 100000}) {
+      auto deep = parse_spec(chain(n, open, close), "n.mon");
+      ASSERT_FALSE(deep.has_value()) << open << " " << n;
+      ASSERT_FALSE(deep.error().details.items().empty());
+      const auto& first = deep.error().details.items().front();
+      EXPECT_NE(first.message.find("nests deeper than"), std::string::npos) << first.message;
+      EXPECT_EQ(first.location.line, 2u);
+      EXPECT_GT(first.location.column, 8u);
+    }
+  }
+  // Macros nest what the text does not: each one a level on the one before.
+  std::string macros = "INPUT a: bool;\nDEFINE m0 := G[0,2] a;\n";
+  for (int i = 1; i < kMaxExpressionDepth + 5; ++i)
+    macros += fmt::format("DEFINE m{} := G[0,2] m{};\n", i, i - 1);
+  auto deep = parse_spec(macros + fmt::format("FTSPEC m{};\n", kMaxExpressionDepth + 4), "m.mon");
+  ASSERT_FALSE(deep.has_value());
+  EXPECT_NE(deep.error().details.format_all().find("nests deeper than"), std::string::npos);
+  auto ok = parse_spec(
+      macros.substr(0, macros.find(fmt::format("DEFINE m{} ", kMaxExpressionDepth - 1))) +
+          fmt::format("FTSPEC m{};\n", kMaxExpressionDepth - 2),
+      "m.mon");
+  EXPECT_TRUE(ok.has_value()) << ok.error().details.format_all();
+}
+
 struct Malformed {
   const char* name;
   const char* text;

@@ -76,6 +76,7 @@ struct Expr {
   std::string name;              // filter name (call)
   std::vector<double> params;    // filter parameters (call)
   std::vector<ExprPtr> args;     // operands; for a call, its signal arguments
+  std::uint32_t depth = 1;       // levels down to the deepest leaf, macros expanded (1: a leaf)
 };
 
 struct InputDecl {
