@@ -157,7 +157,8 @@ class EnergyModel {
   }
   // `fly` when its pessimistic half is known: `pessimistic` is fly_pessimistic's answer for the
   // same start and segment. The same answer as `fly`, bit for bit; a model that splits its runs
-  // then runs only the nominal one (this default runs both).
+  // then runs only the nominal one (this default runs both). A model overrides both halves or
+  // neither: this one reads the event that only its own fly_pessimistic records.
   virtual SegmentEnergy fly_with(const Battery& start, double horizontal_m, double speed_mps,
                                  double climb_m, double vertical_rate_mps, double hover_s,
                                  const PessimisticSegment& pessimistic) const {
