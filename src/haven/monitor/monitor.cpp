@@ -214,6 +214,9 @@ constexpr std::int64_t kBlock = 256;
 // The longest horizon a formula may have (Monitor::create rejects longer ones): an operator's
 // counts within a block (done_at) are 32 bits.
 constexpr std::int64_t kMaxHorizon = std::numeric_limits<std::int32_t>::max() - kBlock - 1;
+// The most state (the formulas' rings) a monitor allocates: beyond it create() fails with a
+// clear error instead of a std::bad_alloc.
+constexpr std::size_t kMaxStateBytes = std::size_t{1} << 30;
 // Steps per word of the word-parallel kernels (masks of 64 bits): a block is up to 4 words.
 constexpr std::int64_t kWord = 64;
 // Steps the value layer runs at a time within a block (its columns hold kFront samples each, so
@@ -974,8 +977,9 @@ struct Monitor::Impl {
   //  * the boolean connectives read at their own pending step: d = horizon;
   //  * the caller reads every verdict a formula emits in the step it is emitted: d = horizon.
   // A block runs each child through all its steps before the parent reads any (advance_block):
-  // kBlock entries more.
-  void size_buffers() {
+  // kBlock entries more. Returns the rings' size in bytes, and allocates them only when that is
+  // at most kMaxStateBytes (a nest of long windows needs about depth^2 / 2 times the window).
+  std::size_t size_buffers() {
     auto at_least = [&](std::uint32_t node, std::int64_t need) {
       tnodes[node].need = std::max(tnodes[node].need, need);
     };
@@ -1015,6 +1019,7 @@ struct Monitor::Impl {
       n.mask = static_cast<std::int64_t>(cap - 1);
       total += cap;
     }
+    if (total * sizeof(Truth) > kMaxStateBytes) return total * sizeof(Truth);
     ring.assign(total, Truth::unknown);
     std::size_t lagging = 0;
     for (const TNode& n : tnodes) lagging += is_sync(n.op) ? 0 : 1;
@@ -1033,6 +1038,7 @@ struct Monitor::Impl {
       tops.push_back(reader(formula_top[f], formula_read[f]));
       if (tops.back().done_at == nullptr) tops.back().done_at = kCountAfter.data();
     }
+    return total * sizeof(Truth);
   }
 
   // ---- stage 1: the value layer, one value node after the other over the whole block, as the
@@ -1887,7 +1893,11 @@ core::Result<Monitor> Monitor::create(const Spec& spec, const fml::CompiledModel
     if (!(m.vnodes[i].op == VOp::signal && m.input_vnode[m.vnodes[i].a] == i))
       m.computed_vnodes.push_back(i);
   m.order_nodes();
-  m.size_buffers();
+  if (const std::size_t bytes = m.size_buffers(); bytes > kMaxStateBytes)
+    return core::fail(core::ErrorKind::invalid,
+                      fmt::format("{}: the formulas' windows need {} MiB of state, more than the "
+                                  "{} MiB a monitor takes (shorten the intervals or the nesting)",
+                                  spec.file, bytes >> 20, kMaxStateBytes >> 20));
   return Monitor(std::move(impl));
 }
 

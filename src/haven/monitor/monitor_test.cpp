@@ -1099,6 +1099,25 @@ TEST(MonitorMemory, AFormulaLookingTooFarAheadIsRejected) {
   EXPECT_NE(all.find("test.mon:3:"), std::string::npos) << all;  // the formula's line
 }
 
+// The state is bounded by the horizons, but a nest of long windows needs about depth^2 / 2 times
+// the window: 60 nested G[0,1000000] would need about 1.8 GB. create() says so (and how much)
+// instead of failing the allocation; 5 of them (about 20 MB) are created.
+TEST(MonitorMemory, AFormulaNeedingTooMuchStateIsRejected) {
+  auto nested = [](int n) {
+    std::string s;
+    for (int i = 0; i < n; ++i) s += "G[0,1000000] ";
+    return "INPUT p: bool;\nFTSPEC f: " + s + "p;\n";
+  };
+  const auto big = Monitor::create(parse_ok(nested(60)));
+  ASSERT_FALSE(big.has_value());
+  EXPECT_EQ(big.error().kind, core::ErrorKind::invalid);
+  EXPECT_NE(big.error().message.find("MiB of state, more than the 1024 MiB"), std::string::npos)
+      << big.error().message;
+  const auto small = Monitor::create(parse_ok(nested(5)));
+  ASSERT_TRUE(small.has_value()) << small.error().message;
+  EXPECT_EQ(small->horizon(0), 5'000'000);
+}
+
 TEST(MonitorMemory, StateDoesNotGrowWithTheTrace) {
   auto spec = parse_spec("INPUT p, q: bool;\nFTSPEC f: G[0,100] (p U[0,50] q);\n", "m.mon");
   ASSERT_TRUE(spec.has_value());
