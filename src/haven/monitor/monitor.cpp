@@ -217,6 +217,9 @@ constexpr std::int64_t kMaxHorizon = std::numeric_limits<std::int32_t>::max() - 
 // The most state (the formulas' rings) a monitor allocates: beyond it create() fails with a
 // clear error instead of a std::bad_alloc.
 constexpr std::size_t kMaxStateBytes = std::size_t{1} << 30;
+// A formula's top ring holds more than its horizon (size_buffers), so the state bound alone keeps
+// every horizon within the counts; create() checks the horizon first only to name the formula.
+static_assert(kMaxStateBytes < static_cast<std::size_t>(kMaxHorizon));
 // Steps per word of the word-parallel kernels (masks of 64 bits): a block is up to 4 words.
 constexpr std::int64_t kWord = 64;
 // Steps the value layer runs at a time within a block (its columns hold kFront samples each, so

@@ -695,11 +695,12 @@ class Parser {
   // an error at the node.
   void deepen(Expr& e) {
     for (const auto& a : e.args) e.depth = std::max(e.depth, a->depth + 1);
-    if (e.depth > static_cast<std::uint32_t>(kMaxExpressionDepth)) {
-      diag_.error(e.where,
-                  fmt::format("the expression nests deeper than {} levels", kMaxExpressionDepth));
-      throw StatementError{};
-    }
+    if (e.depth > static_cast<std::uint32_t>(kMaxExpressionDepth)) too_deep(e.where);
+  }
+  [[noreturn]] void too_deep(core::SourceLocation where) {
+    diag_.error(std::move(where),
+                fmt::format("the expression nests deeper than {} levels", kMaxExpressionDepth));
+    throw StatementError{};
   }
 
   ExprPtr expression() { return implication(); }
@@ -834,8 +835,7 @@ class Parser {
     // Every level of nesting (an operator, a parenthesis) passes here: bounded, so that a
     // hostile specification cannot exhaust the stack.
     const Deeper deeper(depth_);
-    if (depth_ > kMaxExpressionDepth)
-      error(t, fmt::format("the expression nests deeper than {} levels", kMaxExpressionDepth));
+    if (depth_ > kMaxExpressionDepth) too_deep(at(t));
     if (is_punct(t, "!")) {
       ++pos_;
       return make(Op::not_op, at(t), {unary()});

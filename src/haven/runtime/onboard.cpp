@@ -44,6 +44,8 @@ core::Result<std::unique_ptr<Onboard>> Onboard::create(OnboardSetup setup, Bus& 
 
 Onboard::Onboard(OnboardSetup setup, Bus& bus, monitor::Monitor monitor)
     : setup_(std::move(setup)),
+      energy_(*setup_.aircraft),
+      battery_(std::make_shared<const prognostics::Predictor>(setup_.aircraft->predictor())),
       bus_(bus),
       monitor_(std::move(monitor)),
       reasoner_(*setup_.model, setup_.model->mode_index(setup_.mode)),
@@ -209,11 +211,7 @@ void Onboard::decision_step(double t_s) {
     airspace_ = std::make_unique<planning::WorldAirspace>(*airspace_world_);
   }
   const planning::WorldAirspace& airspace = *airspace_;
-  if (!energy_) {
-    energy_ = std::make_unique<const planning::PrognosticsEnergy>(*setup_.aircraft);
-    battery_ = std::make_shared<const prognostics::Predictor>(setup_.aircraft->predictor());
-  }
-  const planning::PrognosticsEnergy& energy = *energy_;
+  const planning::PrognosticsEnergy& energy = energy_;
   const planning::AircraftLimits limits = planning::limits_from_aircraft(*setup_.aircraft);
 
   planning::Options options;

@@ -123,6 +123,9 @@ class Onboard {
   bool same_as_flown(const planning::Plan& plan) const;
 
   OnboardSetup setup_;
+  // The battery models of the aircraft (the planner's and the validator's), built once.
+  const planning::PrognosticsEnergy energy_;
+  const std::shared_ptr<const prognostics::Predictor> battery_;
   Bus& bus_;
   monitor::Monitor monitor_;
   diagnosis::Reasoner reasoner_;
@@ -136,9 +139,6 @@ class Onboard {
   // the world only) are built once, not every 2 s; rebuilt when a WorldUpdate replaces the world.
   std::shared_ptr<const world::World> airspace_world_;
   std::unique_ptr<planning::WorldAirspace> airspace_;
-  // The battery models of the aircraft (the planner's and the validator's), built once.
-  std::unique_ptr<const planning::PrognosticsEnergy> energy_;
-  std::shared_ptr<const prognostics::Predictor> battery_;
 
   // Active diagnosis bookkeeping.
   std::optional<std::string> running_procedure_;

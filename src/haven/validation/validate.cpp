@@ -180,10 +180,10 @@ ValidateOptions options_for(const prognostics::Aircraft& a) {
 
 namespace {
 
-// validate, with the aircraft's battery model built already (`predictor`, for the aircraft) or
-// not (nullptr: built here when there is an aircraft).
+// validate, with the aircraft's battery model built already (`battery`: aircraft->predictor(),
+// given whenever `aircraft` is).
 Report check_plan(const planning::Plan& plan, const world::World& world,
-                  const prognostics::Aircraft* aircraft, const prognostics::Predictor* predictor,
+                  const prognostics::Aircraft* aircraft, const prognostics::Predictor* battery,
                   const fml::CompiledModel* model, const planning::Health* health,
                   const planning::State* start, const ValidateOptions& opt) {
   Report rep;
@@ -446,10 +446,7 @@ Report check_plan(const planning::Plan& plan, const world::World& world,
   // Energy: the prognostics model over the rebuilt segments, pessimistic corner.
   const bool lands = !plan.steps.empty() && (plan.steps.back().kind == StepKind::land ||
                                              plan.terminal == planning::Terminal::mission_complete);
-  if (aircraft && !segments.empty()) {
-    std::optional<prognostics::Predictor> built;
-    const prognostics::Predictor& battery =
-        predictor ? *predictor : built.emplace(aircraft->predictor());
+  if (aircraft && battery && !segments.empty()) {
     auto limits = aircraft->pessimistic_limits();
     // The hover allowance is for a missed approach at a destination; landing where the
     // aircraft is (land now) has none.
@@ -457,8 +454,8 @@ Report check_plan(const planning::Plan& plan, const world::World& world,
     auto corner = aircraft->uncertainty.corner();
     corner.start_soc_offset = 0;  // the plan's start charge already has it
     (void)hover_after_s;
-    const auto run =
-        battery.predict(segments, std::clamp(plan.start_soc_pessimistic, 0.0, 1.0), limits, corner);
+    const auto run = battery->predict(segments, std::clamp(plan.start_soc_pessimistic, 0.0, 1.0),
+                                      limits, corner);
     const Position& end = plan.steps.back().position;
     if (run.first_event) {
       const auto& e = *run.first_event;
@@ -505,7 +502,10 @@ Report check_plan(const planning::Plan& plan, const world::World& world,
 Report validate(const planning::Plan& plan, const world::World& world,
                 const prognostics::Aircraft* aircraft, const fml::CompiledModel* model,
                 const planning::Health* health, const planning::State* start, ValidateOptions opt) {
-  return check_plan(plan, world, aircraft, nullptr, model, health, start, opt);
+  std::optional<prognostics::Predictor> battery;
+  if (aircraft) battery.emplace(aircraft->predictor());
+  return check_plan(plan, world, aircraft, battery ? &*battery : nullptr, model, health, start,
+                    opt);
 }
 
 namespace detail {
